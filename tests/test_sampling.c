@@ -331,6 +331,33 @@ Test(sampling, filter_pdfs_integrate_to_one)
     cr_expect_eq(tent_pdf(-1.0), 0.0);
 }
 
+/* Light tracing splats with pixel_filter_pdf: it must be the density the
+ * camera's offsets are drawn from (smallpt: both sub-pixels' mean), 1 in
+ * total, and 0 past pixel_filter_radius. */
+Test(sampling, splat_filter_pdfs_are_the_sampled_densities)
+{
+    const rt_filter_type filters[] = {RT_FILTER_BOX, RT_FILTER_TENT, RT_FILTER_GAUSSIAN,
+                                      RT_FILTER_SMALLPT};
+    const char *names[] = {"box", "tent", "gaussian", "smallpt"};
+    for (int f = 0; f < 4; f++) {
+        double radius = pixel_filter_radius(filters[f]), total = 0.0;
+        const int steps = 120000;
+        for (int i = 0; i < steps; i++) { /* midpoints: exact at every kink */
+            double x = -radius + (i + 0.5) * (2.0 * radius / steps);
+            total += pixel_filter_pdf(filters[f], x) * (2.0 * radius / steps);
+        }
+        cr_expect(fabs(total - 1.0) < 1e-6, "%s: integrates to %.9g", names[f], total);
+        cr_expect_eq(pixel_filter_pdf(filters[f], radius + 1e-9), 0.0, "%s", names[f]);
+        cr_expect_eq(pixel_filter_pdf(filters[f], -radius - 1e-9), 0.0, "%s", names[f]);
+    }
+    for (double x = -0.8; x <= 0.8; x += 0.01)
+        cr_expect(fabs(pixel_filter_pdf(RT_FILTER_SMALLPT, x) -
+                       0.5 * (smallpt_of(x, 0) + smallpt_of(x, 1))) < 1e-12,
+                  "smallpt at %g", x);
+    for (double x = -1.2; x <= 1.2; x += 0.01)
+        cr_expect_eq(pixel_filter_pdf(RT_FILTER_TENT, x), tent_pdf(x));
+}
+
 /* ------------------------------------------------------------ samplers */
 
 Test(sampler, values_are_in_the_unit_interval_and_deterministic)

@@ -54,6 +54,8 @@ static const bad_case bad_cases[] = {
      "bad.json: camera.up[1]: expected a finite number, got a string", NULL},
     {"{\"integrator\": {\"shadows\": 1}}", RT_ERR_INVALID,
      "bad.json: integrator.shadows: expected true or false, got a number", NULL},
+    {"{\"integrator\": {\"caustics\": \"yes\"}}", RT_ERR_INVALID,
+     "bad.json: integrator.caustics: expected true or false, got a string", NULL},
     {"{\"image\": []}", RT_ERR_INVALID, "bad.json: image: expected an object, got an array",
      NULL},
     {"{\"materials\": []}", RT_ERR_INVALID,
@@ -669,6 +671,7 @@ Test(scene_load, every_key_read)
     cr_expect_eq(in->max_depth, 5);
     cr_expect_eq(in->rr_depth, 3);
     cr_expect_eq(in->light_sampling, false);
+    cr_expect_eq(in->caustics, false);
     cr_expect_eq(in->sampler, RT_SAMPLER_INDEPENDENT);
     cr_expect_eq(in->filter, RT_FILTER_GAUSSIAN);
     cr_expect_eq(in->jitter, true);

@@ -1,7 +1,7 @@
 /* test_transport.c — light transport against closed forms and against
  * itself: the white furnace, invisible objects in a uniform emitter, a
  * plane under a spherical light (π L sin²α), NEE+MIS against BSDF-only on
- * cornell, bit-identical sums for any thread count or pass split, and no
+ * cornell, caustic connections against the eye paths alone, bit-identical sums for any thread count or pass split, and no
  * NaN or Inf from any shipped scene.
  *
  * Statistical tolerances: each pixel's sample variance comes from a render
@@ -202,21 +202,10 @@ static void cornell(rt_scene *scene, int width, int height)
     scene->height = height;
 }
 
-Test(transport, nee_mis_and_bsdf_only_agree_on_cornell, .timeout = 120)
+/* The whole image and 16 regions of 8×8 pixels of two 32×32 renders, each
+ * channel, within K σ of the two estimates combined. */
+static void expect_regions_agree(const pixel_stats s[2], const char *const names[2])
 {
-    /* 32×32: the whole image and 16 regions of 8×8 pixels, each channel,
-     * within K σ of the two estimates combined. BSDF-only finds the light
-     * (radius 4) by chance, so it takes 4× the samples; its regions still
-     * carry ~4% errors, the whole image ~1%. */
-    pixel_stats s[2];
-    const int samples[2] = {256, 64};
-    for (int nee = 0; nee < 2; nee++) {
-        rt_scene scene;
-        cornell(&scene, 32, 32);
-        scene.integrator.light_sampling = nee;
-        render_stats(&scene, samples[nee], &s[nee]);
-        rt_scene_free(&scene);
-    }
     for (int region = -1; region < 16; region++) {
         int x0 = region < 0 ? 0 : (region % 4) * 8, y0 = region < 0 ? 0 : (region / 4) * 8;
         int x1 = region < 0 ? 32 : x0 + 8, y1 = region < 0 ? 32 : y0 + 8;
@@ -226,10 +215,69 @@ Test(transport, nee_mis_and_bsdf_only_agree_on_cornell, .timeout = 120)
         for (int c = 0; c < 3; c++) {
             double sigma = sqrt(se[0][c] * se[0][c] + se[1][c] * se[1][c]);
             cr_expect(fabs(mean[0][c] - mean[1][c]) < K_SIGMA * sigma,
-                      "region [%d,%d)×[%d,%d) channel %d: BSDF only %.4f ± %.4f, NEE+MIS %.4f ± %.4f",
-                      x0, x1, y0, y1, c, mean[0][c], se[0][c], mean[1][c], se[1][c]);
+                      "region [%d,%d)×[%d,%d) channel %d: %s %.4f ± %.4f, %s %.4f ± %.4f", x0, x1,
+                      y0, y1, c, names[0], mean[0][c], se[0][c], names[1], mean[1][c], se[1][c]);
         }
     }
+}
+
+Test(transport, nee_mis_and_bsdf_only_agree_on_cornell, .timeout = 120)
+{
+    /* BSDF-only finds the light (radius 4) by chance, so it takes 4× the
+     * samples; its regions still carry ~4% errors, the whole image ~1%. */
+    pixel_stats s[2];
+    const int samples[2] = {256, 64};
+    for (int nee = 0; nee < 2; nee++) {
+        rt_scene scene;
+        cornell(&scene, 32, 32);
+        scene.integrator.light_sampling = nee;
+        render_stats(&scene, samples[nee], &s[nee]);
+        rt_scene_free(&scene);
+    }
+    expect_regions_agree(s, (const char *const[]){"BSDF only", "NEE+MIS"});
+    pixel_stats_free(&s[0]);
+    pixel_stats_free(&s[1]);
+}
+
+/* Σ over pixels and channels of variance / (mean² + 0.01): the per-sample
+ * relMSE the error benchmark measures. */
+static double relative_variance(const pixel_stats *s)
+{
+    double sum = 0.0;
+    int n = 3 * s->width * s->height;
+    for (int i = 0; i < n; i++)
+        sum += s->variance[i] / (s->mean[i] * s->mean[i] + 1e-2);
+    return sum / n;
+}
+
+Test(transport, caustic_connections_agree_with_eye_paths_alone_on_cornell, .timeout = 120)
+{
+    /* The same estimator with and without the light paths through the
+     * mirror and glass balls: the same image within the error bars, and
+     * far less variance with them (2.2× at this size, 3× on the benchmark's
+     * 256×256 image; 1/0.7 is asked here). */
+    pixel_stats s[2];
+    for (int caustics = 0; caustics < 2; caustics++) {
+        rt_scene scene;
+        cornell(&scene, 32, 32);
+        scene.integrator.caustics = caustics;
+        rt_renderer *r;
+        rt_error err;
+        cr_assert_eq(rt_renderer_create(&scene, 1, &r, &err), RT_OK, "%s", err.message);
+        rt_render_plan plan;
+        rt_renderer_plan_get(r, &plan);
+        cr_expect_eq(plan.caustic_pairs, caustics ? 2 : 0, "light × {mirror, glass}");
+        cr_expect_eq(plan.caustic_splats, (bool)caustics);
+        rt_renderer_free(r);
+        render_stats(&scene, 128, &s[caustics]);
+        rt_scene_free(&scene);
+    }
+    expect_regions_agree(s, (const char *const[]){"eye paths", "with light paths"});
+    double without = relative_variance(&s[0]), with = relative_variance(&s[1]);
+    cr_expect_lt(with, 0.7 * without, "relative variance per sample %.4g with light paths, %.4g without",
+                 with, without);
+    printf("caustic connections on cornell 32x32: relative variance per sample %.4g, without %.4g\n",
+           with, without);
     pixel_stats_free(&s[0]);
     pixel_stats_free(&s[1]);
 }
@@ -259,6 +307,9 @@ Test(transport, cornell_sums_do_not_depend_on_threads_or_passes)
     size_t n = (size_t)scene.width * scene.height;
     rt_renderer *one = renderer_for(&scene, 1), *two = renderer_for(&scene, 2);
     rt_renderer *passes = renderer_for(&scene, 2);
+    rt_render_plan plan;
+    rt_renderer_plan_get(one, &plan);
+    cr_expect(plan.caustic_splats, "light paths splat across tiles: their order is tested too");
     rt_renderer_render(one, 8);
     rt_renderer_render(two, 8);
     rt_renderer_render(passes, 1);

@@ -229,6 +229,13 @@ static void print_stats(const rt_renderer *renderer, const rt_scene *scene)
             scene->width, scene->height, st.spp_min, st.spp_max, (double)st.rays_total / pixels,
             st.seconds * 1e3, st.seconds > 0 ? (double)st.rays_total / st.seconds * 1e-6 : 0.0,
             st.rays_total ? st.seconds * 1e9 / (double)st.rays_total : 0.0);
+    rt_render_plan plan;
+    rt_renderer_plan_get(renderer, &plan);
+    if (plan.caustic_pairs > 0)
+        fprintf(stderr, "caustics: light paths from %d (light, mirror or glass sphere) pairs, %s\n",
+                plan.caustic_pairs,
+                plan.caustic_splats ? "connected to the eye paths and the camera"
+                                    : "connected to the eye paths (no light tracing: lens or adaptive)");
 }
 
 int cli_render(int argc, char **argv)

@@ -130,8 +130,9 @@ static rt_vec3 trace(const render_context *ctx, const rt_ray *ray, const sampler
 }
 
 rt_vec3 integrator_direct(const render_context *ctx, const camera_sample *camera,
-                          const sampler *s, uint64_t *rays)
+                          const sampler *s, splat_list *splats, uint64_t *rays)
 {
+    (void)splats; /* nothing reaches other pixels */
     int splits_left = SPLIT_BUDGET;
     return trace(ctx, &camera->ray, s, (branch){0, 1.0, &splits_left, camera}, rays);
 }

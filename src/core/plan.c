@@ -95,6 +95,17 @@ rt_status render_context_init(render_context *ctx, const rt_scene *scene, int th
         plan->light_sampling = in->light_sampling && has_lights;
         plan->trace_shadows = plan->light_sampling;
         plan->mis = plan->light_sampling && ctx->area_light_count > 0;
+        /* Caustics of area lights through mirror and glass spheres; a point
+         * light's cannot be found by any path, and BSDF-only stays smallpt's
+         * estimator. */
+        if (plan->mis && in->caustics)
+            caustic_paths_init(&ctx->caustics, scene, ctx->area_lights, ctx->area_light_count,
+                               in->max_depth);
+        plan->caustic_pairs = ctx->caustics.pair_count;
+        /* Light tracing into the image needs a pinhole (no lens to sample)
+         * and every pixel at the same sample count (sums / count). */
+        plan->caustic_splats = plan->caustic_pairs > 0 && scene->camera.aperture == 0.0 &&
+                               in->target_error == 0.0;
     }
     plan->samples_per_pixel = plan->deterministic ? 1 : in->spp;
     return RT_OK;

@@ -10,7 +10,13 @@
  * squared; at every multiple of ADAPTIVE_STRIDE samples past min_spp it
  * compares the standard error of its mean luminance with target_error × the
  * mean (plus a floor for black pixels) and stops when below. The test depends
- * only on the pixel's own samples, so it is as reproducible as the rest. */
+ * only on the pixel's own samples, so it is as reproducible as the rest.
+ *
+ * Splats (light paths seen by the camera, integrator_path.c) land on any
+ * pixel. Each tile keeps its own list, made sample index by sample index;
+ * after the pass the lists are added in (sample index, tile, order made)
+ * order to a buffer of their own, the same order for any thread count or
+ * pass split, and the pixel's value is (its sum + its splats) / its count. */
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdio.h>
@@ -36,6 +42,8 @@ struct rt_renderer {
     int width, height;
 
     double *sums;        /* 3 per pixel */
+    double *splat_sums;  /* 3 per pixel when the plan splats, else NULL */
+    double *totals;      /* sums + splat_sums, what rt_renderer_sums shows */
     double *luminance2;  /* sum of luminance² per pixel */
     uint32_t *counts;
     uint8_t *converged;  /* adaptive: 1 once the pixel stopped */
@@ -54,7 +62,24 @@ typedef struct pass {
     bool preview;
     atomic_int next_tile;
     atomic_uint_fast64_t rays, samples, nonfinite;
+    splat_list *tile_splats; /* one per tile when splatting, else NULL */
 } pass;
+
+void splat_list_push(splat_list *list, uint32_t pixel, uint32_t index, rt_vec3 value)
+{
+    if (list->count == list->capacity) {
+        size_t capacity = list->capacity ? 2 * list->capacity : 256;
+        splat *items = realloc(list->items, capacity * sizeof *items);
+        if (!items) {
+            list->failed = true;
+            return;
+        }
+        list->items = items;
+        list->capacity = capacity;
+    }
+    list->items[list->count++] =
+        (splat){pixel, index, {(float)value.x, (float)value.y, (float)value.z}};
+}
 
 static double now_seconds(void)
 {
@@ -95,7 +120,8 @@ static void filter_offset(const render_context *ctx, const sampler *s, double *d
 }
 
 static rt_vec3 trace_sample(const rt_renderer *r, int x, int y, uint32_t index,
-                            const sphere_subset *spheres, uint64_t *rays, uint64_t *nonfinite)
+                            const sphere_subset *spheres, splat_list *splats, uint64_t *rays,
+                            uint64_t *nonfinite)
 {
     const render_context *ctx = &r->ctx;
     sampler s = {0};
@@ -108,7 +134,15 @@ static rt_vec3 trace_sample(const rt_renderer *r, int x, int y, uint32_t index,
     if (ctx->camera.aperture > 0.0)
         sampler_get2(&s, DIM_LENS_U, &lu, &lv);
     camera_sample camera = {camera_frame_ray(&ctx->camera, x + dx, y + dy, lu, lv), spheres};
-    rt_vec3 L = r->integrate(ctx, &camera, &s, rays);
+    size_t splats_before = splats ? splats->count : 0;
+    rt_vec3 L = r->integrate(ctx, &camera, &s, splats, rays);
+    if (splats) /* a non-finite splat is dropped with its sample */
+        for (size_t i = splats_before; i < splats->count; i++)
+            if (!isfinite(splats->items[i].rgb[0] + splats->items[i].rgb[1] + splats->items[i].rgb[2])) {
+                splats->count = splats_before;
+                L = vec3_splat(NAN);
+                break;
+            }
     /* A non-finite sample would poison the pixel forever: it is dropped and
      * counted, and the tests assert that no shipped scene produces one. */
     if (vec3_is_finite(L))
@@ -130,41 +164,69 @@ static bool pixel_converged(const rt_renderer *r, size_t p)
     return standard_error <= in->target_error * fmax(mean, ADAPTIVE_BLACK_LEVEL);
 }
 
-static void render_tile_samples(rt_renderer *r, int x0, int y0, int x1, int y1, int count,
-                                uint64_t *rays, uint64_t *samples, uint64_t *nonfinite)
+/* Adds one sample to pixel (x, y); false once the pixel needs no more. */
+static bool add_sample(rt_renderer *r, int x, int y, const sphere_subset *spheres,
+                       splat_list *splats, uint64_t *rays, uint64_t *samples, uint64_t *nonfinite)
 {
-    uint32_t target = (uint32_t)r->ctx.plan.samples_per_pixel;
-    bool adaptive = r->ctx.settings.target_error > 0.0;
+    size_t p = (size_t)y * r->width + x;
+    if (r->counts[p] >= (uint32_t)r->ctx.plan.samples_per_pixel || r->converged[p])
+        return false;
+    rt_vec3 L = trace_sample(r, x, y, r->sample_base + r->counts[p], spheres, splats, rays,
+                             nonfinite);
+    r->sums[3 * p + 0] += L.x;
+    r->sums[3 * p + 1] += L.y;
+    r->sums[3 * p + 2] += L.z;
+    r->counts[p]++;
+    (*samples)++;
+    if (r->ctx.settings.target_error > 0.0) {
+        double lum = vec3_luminance(L);
+        r->luminance2[p] += lum * lum;
+        r->converged[p] = pixel_converged(r, p);
+    }
+    return true;
+}
+
+/* The display's RGBA of pixel p: the sum of its samples (and splats so
+ * far) and their count. Under display_lock. */
+static void display_store(rt_renderer *r, size_t p)
+{
+    const double *sum = r->splat_sums ? &r->totals[3 * p] : &r->sums[3 * p];
+    float *out = &r->display[4 * p];
+    out[0] = (float)sum[0];
+    out[1] = (float)sum[1];
+    out[2] = (float)sum[2];
+    out[3] = (float)r->counts[p];
+}
+
+static void render_tile_samples(rt_renderer *r, int x0, int y0, int x1, int y1, int count,
+                                splat_list *splats, uint64_t *rays, uint64_t *samples,
+                                uint64_t *nonfinite)
+{
     int visible[TILE_CULL_MAX_SPHERES];
     sphere_subset subset = {visible, tile_cull_spheres(&r->ctx, x0, y0, x1, y1, visible)};
     const sphere_subset *spheres = subset.count >= 0 ? &subset : NULL;
-    for (int y = y0; y < y1; y++)
-        for (int x = x0; x < x1; x++) {
-            size_t p = (size_t)y * r->width + x;
-            for (int k = 0; k < count && r->counts[p] < target && !r->converged[p]; k++) {
-                rt_vec3 L = trace_sample(r, x, y, r->sample_base + r->counts[p], spheres, rays,
-                                         nonfinite);
-                r->sums[3 * p + 0] += L.x;
-                r->sums[3 * p + 1] += L.y;
-                r->sums[3 * p + 2] += L.z;
-                r->counts[p]++;
-                (*samples)++;
-                if (adaptive) {
-                    double lum = vec3_luminance(L);
-                    r->luminance2[p] += lum * lum;
-                    r->converged[p] = pixel_converged(r, p);
-                }
-            }
-        }
+    if (splats) {
+        /* Sample index by sample index, so that the tile's splats come in
+         * index order; each pixel still gets its samples in order. */
+        for (int k = 0; k < count; k++)
+            for (int y = y0; y < y1; y++)
+                for (int x = x0; x < x1; x++)
+                    add_sample(r, x, y, spheres, splats, rays, samples, nonfinite);
+    } else {
+        for (int y = y0; y < y1; y++)
+            for (int x = x0; x < x1; x++)
+                for (int k = 0; k < count; k++)
+                    if (!add_sample(r, x, y, spheres, NULL, rays, samples, nonfinite))
+                        break;
+    }
     pthread_mutex_lock(&r->display_lock);
     for (int y = y0; y < y1; y++)
         for (int x = x0; x < x1; x++) {
             size_t p = (size_t)y * r->width + x;
-            float *out = &r->display[4 * p];
-            out[0] = (float)r->sums[3 * p + 0];
-            out[1] = (float)r->sums[3 * p + 1];
-            out[2] = (float)r->sums[3 * p + 2];
-            out[3] = (float)r->counts[p];
+            if (r->splat_sums)
+                for (int c = 0; c < 3; c++)
+                    r->totals[3 * p + c] = r->sums[3 * p + c] + r->splat_sums[3 * p + c];
+            display_store(r, p);
         }
     pthread_mutex_unlock(&r->display_lock);
 }
@@ -177,7 +239,7 @@ static void render_tile_preview(rt_renderer *r, int x0, int y0, int x1, int y1, 
         for (int bx = x0; bx < x1; bx += block) {
             int cx = bx + block / 2 < x1 ? bx + block / 2 : bx;
             int cy = by + block / 2 < y1 ? by + block / 2 : by;
-            rt_vec3 L = trace_sample(r, cx, cy, 0, NULL, rays, nonfinite);
+            rt_vec3 L = trace_sample(r, cx, cy, 0, NULL, NULL, rays, nonfinite);
             pthread_mutex_lock(&r->display_lock);
             for (int y = by; y < by + block && y < y1; y++)
                 for (int x = bx; x < bx + block && x < x1; x++) {
@@ -211,7 +273,9 @@ static void *worker(void *arg)
         if (job->preview)
             render_tile_preview(r, x0, y0, x1, y1, job->count, &rays, &nonfinite);
         else
-            render_tile_samples(r, x0, y0, x1, y1, job->count, &rays, &samples, &nonfinite);
+            render_tile_samples(r, x0, y0, x1, y1, job->count,
+                                job->tile_splats ? &job->tile_splats[tile] : NULL, &rays, &samples,
+                                &nonfinite);
     }
     atomic_fetch_add(&job->nonfinite, nonfinite);
     atomic_fetch_add(&job->rays, rays);
@@ -219,10 +283,72 @@ static void *worker(void *arg)
     return NULL;
 }
 
+static int splat_compare(const void *a, const void *b)
+{
+    const splat *x = a, *y = b;
+    if (x->index != y->index)
+        return x->index < y->index ? -1 : 1;
+    return x < y ? -1 : x > y; /* never equal: distinct items of one array */
+}
+
+/* Adds the pass's splats in (sample index, tile, order made) order, then
+ * refreshes every pixel's total and display. False if a list ran out of
+ * memory (its splats are lost, the render must report it). */
+static bool merge_splats(rt_renderer *r, splat_list *lists, int tile_count)
+{
+    bool ok = true;
+    size_t *next = calloc((size_t)tile_count + 1, sizeof *next);
+    if (!next)
+        ok = false;
+    for (int t = 0; t < tile_count; t++) {
+        splat_list *l = &lists[t];
+        ok = ok && !l->failed;
+        /* Made in index order unless an earlier pass was cut short. */
+        for (size_t i = 1; i < l->count; i++)
+            if (l->items[i].index < l->items[i - 1].index) {
+                qsort(l->items, l->count, sizeof *l->items, splat_compare);
+                break;
+            }
+    }
+    for (bool more = next != NULL; more;) {
+        uint32_t lowest = UINT32_MAX;
+        more = false;
+        for (int t = 0; t < tile_count; t++)
+            if (next[t] < lists[t].count && lists[t].items[next[t]].index <= lowest) {
+                lowest = lists[t].items[next[t]].index;
+                more = true;
+            }
+        for (int t = 0; more && t < tile_count; t++)
+            for (; next[t] < lists[t].count && lists[t].items[next[t]].index == lowest; next[t]++) {
+                const splat *s = &lists[t].items[next[t]];
+                for (int c = 0; c < 3; c++)
+                    r->splat_sums[3 * (size_t)s->pixel + c] += s->rgb[c];
+            }
+    }
+    free(next);
+    for (int t = 0; t < tile_count; t++)
+        free(lists[t].items);
+    size_t n = (size_t)r->width * r->height;
+    pthread_mutex_lock(&r->display_lock);
+    for (size_t p = 0; p < n; p++) {
+        for (int c = 0; c < 3; c++)
+            r->totals[3 * p + c] = r->sums[3 * p + c] + r->splat_sums[3 * p + c];
+        display_store(r, p);
+    }
+    pthread_mutex_unlock(&r->display_lock);
+    return ok;
+}
+
 static rt_status run_pass(rt_renderer *r, int count, bool preview)
 {
     double start = now_seconds();
     pass job = {.renderer = r, .count = count, .preview = preview};
+    int tile_count = ((r->width + TILE_SIZE - 1) / TILE_SIZE) * ((r->height + TILE_SIZE - 1) / TILE_SIZE);
+    if (r->splat_sums && !preview) {
+        job.tile_splats = calloc((size_t)tile_count, sizeof *job.tile_splats);
+        if (!job.tile_splats)
+            return RT_ERR_NOMEM;
+    }
     atomic_init(&job.next_tile, 0);
     atomic_init(&job.rays, 0);
     atomic_init(&job.samples, 0);
@@ -240,7 +366,11 @@ static rt_status run_pass(rt_renderer *r, int count, bool preview)
     r->rays_total += atomic_load(&job.rays);
     r->samples_total += atomic_load(&job.samples);
     r->nonfinite_total += atomic_load(&job.nonfinite);
+    bool splats_ok = !job.tile_splats || merge_splats(r, job.tile_splats, tile_count);
+    free(job.tile_splats);
     r->seconds += now_seconds() - start;
+    if (!splats_ok)
+        return RT_ERR_NOMEM;
     return atomic_load(&r->cancel) ? RT_ERR_CANCELLED : RT_OK;
 }
 
@@ -274,6 +404,10 @@ static void clear_accumulation(rt_renderer *r)
 {
     size_t n = (size_t)r->width * r->height;
     memset(r->sums, 0, n * 3 * sizeof *r->sums);
+    if (r->splat_sums) {
+        memset(r->splat_sums, 0, n * 3 * sizeof *r->splat_sums);
+        memset(r->totals, 0, n * 3 * sizeof *r->totals);
+    }
     memset(r->luminance2, 0, n * sizeof *r->luminance2);
     memset(r->counts, 0, n * sizeof *r->counts);
     memset(r->converged, 0, n);
@@ -282,6 +416,28 @@ static void clear_accumulation(rt_renderer *r)
     pthread_mutex_unlock(&r->display_lock);
     r->rays_total = r->samples_total = r->nonfinite_total = 0;
     r->seconds = 0.0;
+}
+
+/* Splat buffers exist exactly when the plan splats. */
+static bool splat_buffers_update(rt_renderer *r)
+{
+    bool wanted = r->ctx.plan.caustic_splats;
+    if (wanted == (r->splat_sums != NULL))
+        return true;
+    free(r->splat_sums);
+    free(r->totals);
+    r->splat_sums = r->totals = NULL;
+    if (!wanted)
+        return true;
+    size_t n = (size_t)r->width * r->height;
+    r->splat_sums = calloc(n * 3, sizeof *r->splat_sums);
+    r->totals = calloc(n * 3, sizeof *r->totals);
+    if (r->splat_sums && r->totals)
+        return true;
+    free(r->splat_sums);
+    free(r->totals);
+    r->splat_sums = r->totals = NULL;
+    return false;
 }
 
 static integrator_fn integrator_for(rt_integrator_type type)
@@ -315,7 +471,8 @@ rt_status rt_renderer_create(const rt_scene *scene, int threads, rt_renderer **o
     r->display = malloc(n * 4 * sizeof *r->display);
     pthread_mutex_init(&r->display_lock, NULL);
     atomic_init(&r->cancel, false);
-    if (!r->sums || !r->luminance2 || !r->counts || !r->converged || !r->display) {
+    if (!r->sums || !r->luminance2 || !r->counts || !r->converged || !r->display ||
+        !splat_buffers_update(r)) {
         rt_renderer_free(r);
         text_format(err->message, RT_ERROR_SIZE, "out of memory for a %d×%d image", scene->width,
                  scene->height);
@@ -332,6 +489,8 @@ void rt_renderer_free(rt_renderer *r)
         return;
     render_context_free(&r->ctx);
     free(r->sums);
+    free(r->splat_sums);
+    free(r->totals);
     free(r->luminance2);
     free(r->counts);
     free(r->converged);
@@ -360,6 +519,13 @@ static rt_status reset(rt_renderer *r, bool keep_geometry, rt_error *err)
     render_context_free(&r->ctx);
     r->ctx = fresh;
     r->integrate = integrator_for(scene->integrator.type);
+    if (!splat_buffers_update(r)) {
+        /* Keep a consistent renderer: without the buffers it cannot splat. */
+        r->ctx.plan.caustic_splats = false;
+        text_format(err->message, RT_ERROR_SIZE, "out of memory for the light-tracing buffers");
+        clear_accumulation(r);
+        return RT_ERR_NOMEM;
+    }
     clear_accumulation(r);
     atomic_store(&r->cancel, false);
     return RT_OK;
@@ -416,11 +582,11 @@ void rt_renderer_copy_radiance(const rt_renderer *r, float *rgb)
     for (size_t p = 0; p < n; p++) {
         double scale = r->counts[p] ? 1.0 / r->counts[p] : 0.0;
         for (int c = 0; c < 3; c++)
-            rgb[3 * p + c] = (float)(r->sums[3 * p + c] * scale);
+            rgb[3 * p + c] = (float)(rt_renderer_sums(r)[3 * p + c] * scale);
     }
 }
 
 void rt_renderer_set_sample_base(rt_renderer *r, uint32_t first) { r->sample_base = first; }
 
-const double *rt_renderer_sums(const rt_renderer *r) { return r->sums; }
+const double *rt_renderer_sums(const rt_renderer *r) { return r->splat_sums ? r->totals : r->sums; }
 const uint32_t *rt_renderer_counts(const rt_renderer *r) { return r->counts; }

@@ -177,6 +177,8 @@ typedef struct rt_integrator {
     int max_depth;        /* path: most scattering events (1 = direct light); direct: specular chain */
     int rr_depth;         /* path: Russian roulette starts after this many bounces */
     bool light_sampling;  /* path: next-event estimation + MIS (false = BSDF only) */
+    bool caustics;        /* path, with light_sampling: connect eye paths to light paths that
+                             leave an area light through mirror or glass spheres */
     rt_sampler_type sampler;
     rt_filter_type filter;
     bool jitter;          /* direct: antialiasing jitter (forces several samples) */
@@ -312,6 +314,8 @@ typedef struct rt_render_plan {
     bool trace_shadows;
     bool light_sampling;  /* NEE toward point or area lights */
     bool mis;             /* multiple importance sampling (area lights only) */
+    int caustic_pairs;    /* (area light, mirror or glass sphere) pairs light paths start from */
+    bool caustic_splats;  /* light paths seen by the camera add to the pixels they land on */
     int max_depth;
     int area_light_count;
     int threads;

@@ -76,6 +76,13 @@ void sampler_start(sampler *s, rt_sampler_type type, uint32_t pixel, uint32_t in
     s->index = index;
 }
 
+sampler sampler_stream(const sampler *s, uint32_t stream)
+{
+    sampler out = *s;
+    out.pixel_seed = hash_combine(s->pixel_seed, stream);
+    return out;
+}
+
 static double to_unit(uint32_t x) { return (double)x * 0x1p-32; }
 
 double sampler_get(const sampler *s, uint32_t dim)

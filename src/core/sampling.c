@@ -83,6 +83,35 @@ double gaussian_pdf(double x)
     return exp(-0.5 * x * x / (sigma * sigma)) / (sigma * sqrt(2.0 * M_PI)) / norm;
 }
 
+double smallpt_pdf(double x)
+{
+    /* Offsets (sub − 0.5 + t)/2, t ~ tent: the mean of the two halves'
+     * densities 2·tent(2x ± 0.5). */
+    return tent_pdf(2.0 * x + 0.5) + tent_pdf(2.0 * x - 0.5);
+}
+
+double pixel_filter_pdf(rt_filter_type filter, double x)
+{
+    switch (filter) {
+    case RT_FILTER_BOX: return x >= -0.5 && x < 0.5 ? 1.0 : 0.0;
+    case RT_FILTER_TENT: return tent_pdf(x);
+    case RT_FILTER_GAUSSIAN: return gaussian_pdf(x);
+    case RT_FILTER_SMALLPT: return smallpt_pdf(x);
+    }
+    return 0.0;
+}
+
+double pixel_filter_radius(rt_filter_type filter)
+{
+    switch (filter) {
+    case RT_FILTER_BOX: return 0.5;
+    case RT_FILTER_TENT: return 1.0;
+    case RT_FILTER_GAUSSIAN: return 1.5;
+    case RT_FILTER_SMALLPT: return 0.75;
+    }
+    return 0.0;
+}
+
 double sample_smallpt(double u, int sub)
 {
     /* smallpt: x = (sub + 0.5 + tent)/2 with tent on [−1, 1], as an offset

@@ -20,6 +20,7 @@ void rt_scene_init(rt_scene *scene)
         .max_depth = 8,
         .rr_depth = 4,
         .light_sampling = true,
+        .caustics = true,
         .sampler = RT_SAMPLER_SOBOL,
         .filter = RT_FILTER_BOX,
         .jitter = false,

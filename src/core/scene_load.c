@@ -59,7 +59,7 @@ static rt_status load_integrator(loader *ld, const cJSON *item)
 {
     static const char *const keys[] = {
         "type",   "shadows", "max_depth",    "rr_depth", "light_sampling", "sampler", "filter",
-        "jitter", "spp",     "target_error", "min_spp",  "seed",           "comment", NULL};
+        "jitter", "spp",     "target_error", "min_spp",  "seed",           "caustics", "comment", NULL};
     static const char *const types[] = {"direct", "path", NULL};
     static const char *const samplers[] = {"sobol", "independent", NULL};
     static const char *const filters[] = {"box", "tent", "gaussian", "smallpt", NULL};
@@ -72,6 +72,7 @@ static rt_status load_integrator(loader *ld, const cJSON *item)
     CHECK(json_read_int(ld, item, "integrator", "max_depth", 1, RT_MAX_DEPTH, &in->max_depth));
     CHECK(json_read_int(ld, item, "integrator", "rr_depth", 0, RT_MAX_DEPTH, &in->rr_depth));
     CHECK(json_read_bool(ld, item, "integrator", "light_sampling", &in->light_sampling));
+    CHECK(json_read_bool(ld, item, "integrator", "caustics", &in->caustics));
     CHECK(json_read_choice(ld, item, "integrator", "sampler", samplers, &sampler));
     CHECK(json_read_choice(ld, item, "integrator", "filter", filters, &filter));
     CHECK(json_read_bool(ld, item, "integrator", "jitter", &in->jitter));

@@ -6,6 +6,7 @@
 #include <stdint.h>
 
 #include "camera.h"
+#include "caustic.h"
 #include "light.h"
 #include "sampler.h"
 #include "scene.h"
@@ -20,6 +21,7 @@ typedef struct render_context {
     area_light *area_lights;
     int area_light_count;
     int *light_of_sphere; /* area light index of each sphere, or −1 */
+    caustic_paths caustics; /* pair_count 0 unless the plan connects to light paths */
     /* Shared-origin caches: camera rays of a pinhole camera all start at its
      * position; shadow rays toward point light i are traced from the light. */
     bool camera_cached;
@@ -34,14 +36,31 @@ typedef struct camera_sample {
     const sphere_subset *spheres;
 } camera_sample;
 
-/* Radiance arriving along the camera ray; `rays` counts every ray traced. */
+/* What a sample adds to some pixel other than its own: a light path's end
+ * seen by the camera (light tracing), already divided by the pixel count
+ * so that the pixel's sum over its samples takes it as it is. */
+typedef struct splat {
+    uint32_t pixel, index; /* the pixel it lands on; the sample that made it */
+    float rgb[3];
+} splat;
+
+typedef struct splat_list {
+    splat *items;
+    size_t count, capacity;
+    bool failed; /* out of memory: the render reports it */
+} splat_list;
+
+void splat_list_push(splat_list *list, uint32_t pixel, uint32_t index, rt_vec3 value);
+
+/* Radiance arriving along the camera ray; `rays` counts every ray traced.
+ * `splats`, when not NULL, collects what the sample adds to other pixels. */
 typedef rt_vec3 (*integrator_fn)(const render_context *ctx, const camera_sample *camera,
-                                 const sampler *s, uint64_t *rays);
+                                 const sampler *s, splat_list *splats, uint64_t *rays);
 
 rt_vec3 integrator_direct(const render_context *ctx, const camera_sample *camera,
-                          const sampler *s, uint64_t *rays);
+                          const sampler *s, splat_list *splats, uint64_t *rays);
 rt_vec3 integrator_path(const render_context *ctx, const camera_sample *camera,
-                        const sampler *s, uint64_t *rays);
+                        const sampler *s, splat_list *splats, uint64_t *rays);
 
 /* Builds the context and decides the plan (plan.c); frees it. With `reuse`,
  * takes over that geometry (and its BVH) instead of building it, leaving

@@ -44,6 +44,10 @@ uint32_t hash_combine(uint32_t seed, uint32_t v);
 void sampler_start(sampler *s, rt_sampler_type type, uint32_t pixel, uint32_t index,
                    uint32_t seed);
 
+/* The same sample's numbers for another purpose (a light path): another
+ * scramble of the same point set, independent of the first. */
+sampler sampler_stream(const sampler *s, uint32_t stream);
+
 /* The sample's coordinate in dimension `dim`, in [0, 1). */
 double sampler_get(const sampler *s, uint32_t dim);
 

@@ -26,5 +26,11 @@ double sample_gaussian(double u);         /* σ = 0.5, truncated at ±1.5 */
 double sample_smallpt(double u, int sub); /* smallpt: sub-pixel `sub` ∈ {0,1} of 2 */
 double tent_pdf(double x);
 double gaussian_pdf(double x);
+double smallpt_pdf(double x); /* of sample_smallpt over both sub-pixels */
+
+/* The density of a filter's offsets from the pixel centre along one axis,
+ * and the radius beyond which it is 0. */
+double pixel_filter_pdf(rt_filter_type filter, double x);
+double pixel_filter_radius(rt_filter_type filter);
 
 #endif

@@ -1,0 +1,89 @@
+/* caustic.h — light paths that leave a spherical light through mirror and
+ * glass spheres, and the density with which they are drawn, for the path
+ * integrator's caustic connections (integrator_path.c).
+ *
+ * A diffuse point lit through a glass ball, or by a mirror's image of a
+ * light, receives that light along a path z S+ L: unidirectional path
+ * tracing finds it only when z's BSDF sample enters the sphere and the
+ * specular chain then happens to end on the light; the shadow ray of
+ * next-event estimation stops at the glass. On the course's box those rare,
+ * bright paths are most of the variance left after NEE + MIS. A light path
+ * finds them the other way round: it leaves the light toward a specular
+ * sphere, follows the specular chain deterministically and stops at the
+ * first diffuse point z, which any diffuse vertex of the eye path can then
+ * be joined to by one shadow ray (bidirectional path tracing's connection,
+ * restricted to light paths of the form L S+ D).
+ *
+ * Such a path x z S+ L can be made both ways, so the two are combined by the
+ * power heuristic. The ratio of their densities needs only local quantities:
+ * the specular chain's Jacobian is the same in both directions and cancels,
+ * as do the Fresnel choices (R and T are symmetric). */
+#ifndef RT_CAUSTIC_H
+#define RT_CAUSTIC_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "light.h"
+#include "sampler.h"
+#include "scene.h"
+
+/* The light sphere's points c + R·n with n·axis ≥ cos_min. */
+typedef struct light_cap {
+    rt_vec3 axis;
+    double cos_min;
+} light_cap;
+
+/* At most: the side facing the sphere, and the parts beyond spheres that cut
+ * the light (smallpt's ceiling). Further cuts are left out of the bound:
+ * that only costs light paths that start inside an object and are dropped. */
+#define CAUSTIC_MAX_CAPS 4
+
+/* A light and a specular sphere that light paths start toward. */
+typedef struct caustic_pair {
+    int light;  /* area light index */
+    int sphere; /* index in rt_scene.spheres */
+    double probability, cumulative;
+    light_cap caps[CAUSTIC_MAX_CAPS];
+    int cap_count;
+    int sampled_cap; /* the smallest: points are drawn on it */
+    double cap_pdf;  /* 1 / its area */
+} caustic_pair;
+
+/* Small scenes only: every eye vertex may connect, and the pairs are
+ * scanned linearly. */
+#define CAUSTIC_MAX_PAIRS 64
+
+typedef struct caustic_paths {
+    caustic_pair pairs[CAUSTIC_MAX_PAIRS];
+    int pair_count; /* 0: no caustic connections */
+    int max_chain;  /* most specular vertices a light path may cross */
+} caustic_paths;
+
+/* Pairs every area light with the scene's non-emissive mirror and glass
+ * spheres outside it; none when there are more than CAUSTIC_MAX_PAIRS. */
+void caustic_paths_init(caustic_paths *c, const rt_scene *scene, const area_light *lights,
+                        int light_count, int max_depth);
+
+/* The end of a light path: a non-specular point z reached from the light
+ * through `chain` specular vertices. */
+typedef struct light_vertex {
+    hit h;
+    rt_vec3 wi;      /* unit, from z back along the path toward the light */
+    rt_vec3 beta;    /* flux weight: L_e / density */
+    double density;  /* pair probability · point pdf · direction pdf / cos at the light */
+    int chain;
+} light_vertex;
+
+/* Traces one light path with the sample's own stream of numbers; false if
+ * it ends nowhere a connection could use. */
+bool caustic_path_trace(const caustic_paths *c, const scene_geometry *g, const rt_scene *scene,
+                        const area_light *lights, const sampler *s, light_vertex *out,
+                        uint64_t *rays);
+
+/* The density `density` above of a light path that left light `light` at y
+ * in `direction` and first met sphere `sphere`; 0 if light paths never do. */
+double caustic_density(const caustic_paths *c, const area_light *lights, int light, int sphere,
+                       rt_vec3 y, rt_vec3 direction, const rt_scene *scene);
+
+#endif
