@@ -235,27 +235,51 @@ static void print_point(const curve *cv, const point *pt)
 
 /* Uniform sampling at 1, 2, 4, … spp, continued progressively: until
  * max_spp, or (budget > 0) until the CPU time reaches the budget. */
-static bool run_uniform(curve *cv, const rt_scene *base, const reference *ref, int max_spp,
-                        double budget, int threads)
+/* The uniform variants, rendered point by point in turn (1 spp of each,
+ * then 2, …) so that a change in the shared host's load between the first
+ * and the last variant does not tilt their comparison. The first curve
+ * stops at max_spp; the others go on doubling until they have spent as
+ * much CPU time as it did. */
+static bool run_uniform(curve *const *cvs, int count, const rt_scene *base, const reference *ref,
+                        int max_spp, int threads)
 {
-    int limit = budget > 0.0 ? 16 * max_spp : max_spp;
-    pair pr;
-    bool ok = pair_create(&pr, base, cv->v, limit, 0.0, threads, 1);
-    for (int spp = 1, done = 0; ok && spp <= limit && cv->n < MAX_POINTS; spp *= 2) {
-        ok = pair_render(&pr, spp - done);
-        done = spp;
-        point *pt = &cv->p[cv->n];
-        *pt = (point){.spp = spp};
-        if (ok && !(ok = pair_measure(&pr, ref, pt)))
-            fprintf(stderr, "bench_error: a pixel is NaN or infinite at %d spp\n", spp);
+    pair pairs[VARIANT_COUNT];
+    bool active[VARIANT_COUNT];
+    int limit = 16 * max_spp;
+    bool ok = true;
+    for (int i = 0; i < count; i++) {
+        active[i] = ok = ok && pair_create(&pairs[i], base, cvs[i]->v, i == 0 ? max_spp : limit,
+                                           0.0, threads, 1);
         if (!ok)
-            break;
-        print_point(cv, pt);
-        cv->n++;
-        if (budget > 0.0 && pt->cpu_s >= budget)
+            count = i + 1; /* free what exists */
+    }
+    double budget = 0.0;
+    for (int spp = 1, done = 0; ok && spp <= limit; done = spp, spp *= 2) {
+        bool any = false;
+        for (int i = 0; ok && i < count; i++) {
+            curve *cv = cvs[i];
+            if (!active[i])
+                continue;
+            ok = pair_render(&pairs[i], spp - done);
+            point *pt = &cv->p[cv->n];
+            *pt = (point){.spp = spp};
+            if (ok && !(ok = pair_measure(&pairs[i], ref, pt)))
+                fprintf(stderr, "bench_error: a pixel is NaN or infinite at %d spp\n", spp);
+            if (!ok)
+                break;
+            print_point(cv, pt);
+            cv->n++;
+            if (i == 0 && spp == max_spp)
+                budget = pt->cpu_s;
+            active[i] = cv->n < MAX_POINTS && (i == 0 ? spp < max_spp
+                                                      : budget == 0.0 || pt->cpu_s < budget);
+            any = any || active[i];
+        }
+        if (!any)
             break;
     }
-    pair_free(&pr);
+    for (int i = 0; i < count; i++)
+        pair_free(&pairs[i]);
     return ok;
 }
 
@@ -551,20 +575,22 @@ static int measure_variants(rt_scene *scene, const options *o)
            scene->width, scene->height, ref.relmse_floor);
     printf("  %-12s %6s %8s %7s %9s %9s %11s %11s %11s %11s\n", "variant", "spp", "mean spp",
            "target", "CPU s", "wall s", "RMSE", "relMSE", "est RMSE", "est relMSE");
-    bool ok = true;
-    double budget = 0.0;
+    curve *uniform[VARIANT_COUNT];
+    int uniform_count = 0;
+    for (int i = 0; i < VARIANT_COUNT; i++) {
+        curves[i].v = &VARIANTS[i];
+        curves[i].n = 0;
+        if (!VARIANTS[i].adaptive && (i == 0 || variant_selected(o->variants, VARIANTS[i].name)))
+            uniform[uniform_count++] = &curves[i];
+    }
+    bool ok = run_uniform(uniform, uniform_count, scene, &ref, o->max_spp, o->threads);
+    double budget = ok ? curves[0].p[curves[0].n - 1].cpu_s : 0.0; /* the others' time range */
     for (int i = 0; ok && i < VARIANT_COUNT; i++) {
         curve *cv = &curves[i];
-        cv->v = &VARIANTS[i];
-        cv->n = 0;
         if (i > 0 && !variant_selected(o->variants, cv->v->name))
             continue;
         if (cv->v->adaptive)
             ok = run_adaptive(cv, scene, &ref, o->max_spp, budget, o->threads);
-        else
-            ok = run_uniform(cv, scene, &ref, o->max_spp, budget, o->threads);
-        if (ok && i == 0)
-            budget = cv->p[cv->n - 1].cpu_s; /* the others cover the same time */
         char path[4096];
         snprintf(path, sizeof path, "%s/%s_%s.csv", o->out_dir, o->name, cv->v->name);
         ok = ok && write_csv(path, cv);

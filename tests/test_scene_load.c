@@ -56,6 +56,11 @@ static const bad_case bad_cases[] = {
      "bad.json: integrator.shadows: expected true or false, got a number", NULL},
     {"{\"integrator\": {\"caustics\": \"yes\"}}", RT_ERR_INVALID,
      "bad.json: integrator.caustics: expected true or false, got a string", NULL},
+    {"{\"integrator\": {\"caustic_paths\": 0}}", RT_ERR_INVALID,
+     "bad.json: integrator.caustic_paths: expected a share of samples in (0, 1], got 0 "
+     "(\"caustics\": false turns light paths off)", NULL},
+    {"{\"integrator\": {\"caustic_paths\": 1.5}}", RT_ERR_INVALID,
+     "bad.json: integrator.caustic_paths: expected a share of samples in (0, 1], got 1.5", " (\"caustics\": false turns light paths off)"},
     {"{\"image\": []}", RT_ERR_INVALID, "bad.json: image: expected an object, got an array",
      NULL},
     {"{\"materials\": []}", RT_ERR_INVALID,
@@ -672,6 +677,7 @@ Test(scene_load, every_key_read)
     cr_expect_eq(in->rr_depth, 3);
     cr_expect_eq(in->light_sampling, false);
     cr_expect_eq(in->caustics, false);
+    cr_expect_eq(in->caustic_paths, 0.5);
     cr_expect_eq(in->sampler, RT_SAMPLER_INDEPENDENT);
     cr_expect_eq(in->filter, RT_FILTER_GAUSSIAN);
     cr_expect_eq(in->jitter, true);

@@ -9,7 +9,15 @@
 #include "internal/sphere.h"
 
 /* Dimensions of a light path's own stream (sampler_stream). */
-enum { DIM_CAP_U = 0, DIM_CAP_V = 1, DIM_PAIR_PICK = 2, DIM_CONE_U = 4, DIM_CONE_V = 5, DIM_CHAIN = 6 };
+enum {
+    DIM_CAP_U = 0,
+    DIM_CAP_V = 1,
+    DIM_PAIR_PICK = 2,
+    DIM_TRACE = 3,
+    DIM_CONE_U = 4,
+    DIM_CONE_V = 5,
+    DIM_CHAIN = 6
+};
 
 static bool on_caps(const caustic_pair *p, rt_vec3 n)
 {
@@ -71,9 +79,10 @@ static bool pair_caps(caustic_pair *p, const rt_scene *scene, const area_light *
 }
 
 void caustic_paths_init(caustic_paths *c, const rt_scene *scene, const area_light *lights,
-                        int light_count, int max_depth)
+                        int light_count, int max_depth, double trace_probability)
 {
     c->pair_count = 0;
+    c->trace_probability = trace_probability;
     c->max_chain = max_depth - 2; /* an eye vertex, z, the chain, the light */
     if (c->max_chain < 1)
         return;
@@ -135,6 +144,8 @@ bool caustic_path_trace(const caustic_paths *c, const scene_geometry *g, const r
                         const area_light *lights, const sampler *s, light_vertex *out,
                         uint64_t *rays)
 {
+    if (sampler_get(s, DIM_TRACE) >= c->trace_probability)
+        return false;
     double pick = sampler_get(s, DIM_PAIR_PICK);
     int k = 0;
     while (k < c->pair_count - 1 && pick >= c->pairs[k].cumulative)
@@ -158,7 +169,7 @@ bool caustic_path_trace(const caustic_paths *c, const scene_geometry *g, const r
     double cos_y = vec3_dot(n, direction);
     if (!(cos_y > 0.0))
         return false;
-    out->density = p->probability * p->cap_pdf * cone_pdf / cos_y;
+    out->density = c->trace_probability * p->probability * p->cap_pdf * cone_pdf / cos_y;
     out->beta = vec3_scale(light->radiance, 1.0 / out->density);
 
     rt_ray ray = {offset_origin(y, n, vec3_max_abs(light->center) + light->radius), direction};
@@ -209,7 +220,7 @@ double caustic_density(const caustic_paths *c, const area_light *lights, int lig
         double cone_pdf = cone_pdf_toward(&scene->spheres[sphere], y, &axis, &one_minus_cos);
         if (1.0 - vec3_dot(direction, axis) > one_minus_cos)
             return 0.0;
-        return p->probability * p->cap_pdf * cone_pdf / cos_y;
+        return c->trace_probability * p->probability * p->cap_pdf * cone_pdf / cos_y;
     }
     return 0.0;
 }

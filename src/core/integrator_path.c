@@ -226,7 +226,11 @@ rt_vec3 integrator_path(const render_context *ctx, const camera_sample *camera,
     light_vertex lv;
     bool have_light_vertex = false;
     if (ctx->caustics.pair_count > 0) {
+        /* Hashed numbers: stratifying the light paths measured no better
+         * (relMSE 0.0486 either way on cornell at 16 spp) and Sobol
+         * coordinates cost ~3× a hash. */
         sampler ls = sampler_stream(s, CAUSTIC_STREAM);
+        ls.type = RT_SAMPLER_INDEPENDENT;
         have_light_vertex = caustic_path_trace(&ctx->caustics, &ctx->geometry, scene,
                                                ctx->area_lights, &ls, &lv, rays);
         if (have_light_vertex && splats)

@@ -126,6 +126,24 @@ bool area_light_sample(const area_light *light, rt_vec3 p, int object, double u,
     rt_sphere sphere = {light->center, light->radius, 0};
     rt_vec3 direction;
     double pdf;
+    if (d2 > r2 && target_radius == light->radius) {
+        /* Aimed at the light itself: the sampled angle gives the distance,
+         * t = (d² − R²) / (d cos θ + √(R² − d² sin²θ)), the near root in the
+         * form that never cancels (as sphere_roots). */
+        double one_minus_cos = one_minus_cos_from_sin2(r2 / d2);
+        double d = sqrt(d2);
+        rt_vec3 w = vec3_scale(to_center, 1.0 / d), t, b;
+        vec3_basis(w, &t, &b);
+        rt_vec3 local = sample_cone(u, v, one_minus_cos);
+        out->direction =
+            vec3_add(vec3_add(vec3_scale(t, local.x), vec3_scale(b, local.y)), vec3_scale(w, local.z));
+        double sin2 = local.x * local.x + local.y * local.y;
+        double root = sqrt(fmax(0.0, r2 - d2 * sin2));
+        out->distance = (d - target_radius) * (d + target_radius) / (d * local.z + root);
+        out->radiance = light->radiance;
+        out->pdf = 1.0 / (2.0 * M_PI * one_minus_cos);
+        return out->distance > 0.0;
+    }
     if (d2 <= r2) {
         /* Inside the light: every direction sees it. */
         double z = 1.0 - 2.0 * u, s = sqrt(fmax(0.0, 1.0 - z * z)), phi = 2.0 * M_PI * v;

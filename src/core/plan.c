@@ -100,7 +100,7 @@ rt_status render_context_init(render_context *ctx, const rt_scene *scene, int th
          * estimator. */
         if (plan->mis && in->caustics)
             caustic_paths_init(&ctx->caustics, scene, ctx->area_lights, ctx->area_light_count,
-                               in->max_depth);
+                               in->max_depth, in->caustic_paths);
         plan->caustic_pairs = ctx->caustics.pair_count;
         /* Light tracing into the image needs a pinhole (no lens to sample)
          * and every pixel at the same sample count (sums / count). */

@@ -179,6 +179,7 @@ typedef struct rt_integrator {
     bool light_sampling;  /* path: next-event estimation + MIS (false = BSDF only) */
     bool caustics;        /* path, with light_sampling: connect eye paths to light paths that
                              leave an area light through mirror or glass spheres */
+    double caustic_paths; /* share of samples that trace such a light path, in (0, 1] */
     rt_sampler_type sampler;
     rt_filter_type filter;
     bool jitter;          /* direct: antialiasing jitter (forces several samples) */

@@ -74,12 +74,14 @@ void sampler_start(sampler *s, rt_sampler_type type, uint32_t pixel, uint32_t in
     s->type = type;
     s->pixel_seed = hash_combine(hash_u32(seed), pixel);
     s->index = index;
+    s->sample_seed = hash_combine(s->pixel_seed, index);
 }
 
 sampler sampler_stream(const sampler *s, uint32_t stream)
 {
     sampler out = *s;
     out.pixel_seed = hash_combine(s->pixel_seed, stream);
+    out.sample_seed = hash_combine(out.pixel_seed, out.index);
     return out;
 }
 
@@ -88,7 +90,7 @@ static double to_unit(uint32_t x) { return (double)x * 0x1p-32; }
 double sampler_get(const sampler *s, uint32_t dim)
 {
     if (s->type == RT_SAMPLER_INDEPENDENT || dim >= SOBOL_DIMENSIONS) {
-        uint32_t h = hash_combine(hash_combine(s->pixel_seed, s->index), dim);
+        uint32_t h = hash_combine(s->sample_seed, dim);
         return to_unit(hash_u32(h));
     }
     uint32_t block_seed = hash_combine(s->pixel_seed, dim / 4u);

@@ -2,6 +2,56 @@
  * Each pdf is stated in sampling.h and checked by a chi-square test. */
 #include "internal/sampling.h"
 
+/* sin and cos of |x| ≤ π/4 by their Taylor series to x¹⁷ and x¹⁸ (the
+ * first omitted terms are below 2⁻⁵³ there): inline arithmetic instead of
+ * a libm call, which the warps below make once per bounce. */
+static void sincos_octant(double x, double *s, double *c)
+{
+    double x2 = x * x;
+    double sp = 1.0 / 355687428096000.0; /* 1/17! */
+    sp = sp * x2 - 1.0 / 1307674368000.0;
+    sp = sp * x2 + 1.0 / 6227020800.0;
+    sp = sp * x2 - 1.0 / 39916800.0;
+    sp = sp * x2 + 1.0 / 362880.0;
+    sp = sp * x2 - 1.0 / 5040.0;
+    sp = sp * x2 + 1.0 / 120.0;
+    sp = sp * x2 - 1.0 / 6.0;
+    *s = x + x * x2 * sp;
+    double cp = 1.0 / 6402373705728000.0; /* 1/18! */
+    cp = cp * x2 - 1.0 / 20922789888000.0;
+    cp = cp * x2 + 1.0 / 87178291200.0;
+    cp = cp * x2 - 1.0 / 479001600.0;
+    cp = cp * x2 + 1.0 / 3628800.0;
+    cp = cp * x2 - 1.0 / 40320.0;
+    cp = cp * x2 + 1.0 / 720.0;
+    cp = cp * x2 - 1.0 / 24.0;
+    cp = cp * x2 + 0.5;
+    *c = 1.0 - x2 * cp;
+}
+
+/* sin and cos of 2πt for t ∈ [0, 1). The reduction is exact in binary:
+ * 8t = octant + r. In octant k the angle is (k − k mod 2)·π/4 + r·π/4, or
+ * for odd k, (k + 1)·π/4 − (1 − r)·π/4: a quadrant's multiple of π/2 plus
+ * or minus at most π/4, whose sine and cosine swap roles. */
+static void sincos_turns(double t, double *s, double *c)
+{
+    double scaled = 8.0 * t;
+    int octant = (int)scaled;
+    double r = scaled - octant;
+    if (octant & 1)
+        r = 1.0 - r; /* measured back from the next multiple of π/4 */
+    double sr, cr;
+    sincos_octant(r * (M_PI / 4.0), &sr, &cr);
+    /* (a, b) = (sin, cos) of the angle past the quadrant's start. */
+    double a = (octant & 1) ? cr : sr, b = (octant & 1) ? sr : cr;
+    switch ((octant >> 1) & 3) {
+    case 0: *s = a; *c = b; return;
+    case 1: *s = b; *c = -a; return;
+    case 2: *s = -a; *c = -b; return;
+    default: *s = -b; *c = a; return;
+    }
+}
+
 void sample_concentric_disk(double u, double v, double *x, double *y)
 {
     /* Shirley & Chiu, "A Low Distortion Map Between Disk and Square" (1997):
@@ -11,16 +61,16 @@ void sample_concentric_disk(double u, double v, double *x, double *y)
         *x = *y = 0.0;
         return;
     }
-    double r, phi;
+    double r, s, c;
     if (fabs(a) > fabs(b)) {
         r = a;
-        phi = (M_PI / 4.0) * (b / a);
+        sincos_octant((M_PI / 4.0) * (b / a), &s, &c); /* φ = π/4 · b/a */
     } else {
         r = b;
-        phi = M_PI / 2.0 - (M_PI / 4.0) * (a / b);
+        sincos_octant((M_PI / 4.0) * (a / b), &c, &s); /* φ = π/2 − π/4 · a/b */
     }
-    *x = r * cos(phi);
-    *y = r * sin(phi);
+    *x = r * c;
+    *y = r * s;
 }
 
 rt_vec3 sample_cosine_hemisphere(double u, double v)
@@ -39,8 +89,9 @@ rt_vec3 sample_cone(double u, double v, double one_minus_cos_max)
     double one_minus_cos = u * one_minus_cos_max;
     double cos_theta = 1.0 - one_minus_cos;
     double sin_theta = sqrt(fmax(0.0, one_minus_cos * (2.0 - one_minus_cos)));
-    double phi = 2.0 * M_PI * v;
-    return vec3(cos(phi) * sin_theta, sin(phi) * sin_theta, cos_theta);
+    double s, c;
+    sincos_turns(v, &s, &c); /* φ = 2πv */
+    return vec3(c * sin_theta, s * sin_theta, cos_theta);
 }
 
 double sample_tent(double u)

@@ -59,7 +59,7 @@ static rt_status load_integrator(loader *ld, const cJSON *item)
 {
     static const char *const keys[] = {
         "type",   "shadows", "max_depth",    "rr_depth", "light_sampling", "sampler", "filter",
-        "jitter", "spp",     "target_error", "min_spp",  "seed",           "caustics", "comment", NULL};
+        "jitter", "spp",     "target_error", "min_spp",  "seed",           "caustics", "caustic_paths", "comment", NULL};
     static const char *const types[] = {"direct", "path", NULL};
     static const char *const samplers[] = {"sobol", "independent", NULL};
     static const char *const filters[] = {"box", "tent", "gaussian", "smallpt", NULL};
@@ -73,6 +73,12 @@ static rt_status load_integrator(loader *ld, const cJSON *item)
     CHECK(json_read_int(ld, item, "integrator", "rr_depth", 0, RT_MAX_DEPTH, &in->rr_depth));
     CHECK(json_read_bool(ld, item, "integrator", "light_sampling", &in->light_sampling));
     CHECK(json_read_bool(ld, item, "integrator", "caustics", &in->caustics));
+    CHECK(json_read_number(ld, item, "integrator", "caustic_paths", ANY, &in->caustic_paths));
+    if (!(in->caustic_paths > 0.0 && in->caustic_paths <= 1.0))
+        return json_fail(ld, RT_ERR_INVALID, "integrator.caustic_paths",
+                         "expected a share of samples in (0, 1], got %g (\"caustics\": false "
+                         "turns light paths off)",
+                         in->caustic_paths);
     CHECK(json_read_choice(ld, item, "integrator", "sampler", samplers, &sampler));
     CHECK(json_read_choice(ld, item, "integrator", "filter", filters, &filter));
     CHECK(json_read_bool(ld, item, "integrator", "jitter", &in->jitter));

@@ -107,8 +107,10 @@ rt_status rt_scene_validate(const rt_scene *scene, const char *name, rt_error *e
         return status;
     const rt_integrator *in = &scene->integrator;
     if (in->spp < 1 || in->spp > RT_MAX_SPP || in->max_depth < 1 || in->max_depth > RT_MAX_DEPTH ||
-        in->min_spp < 1 || !(in->target_error >= 0.0) || !isfinite(in->target_error))
-        return invalid(err, name, "integrator: spp, max_depth, min_spp or target_error out of range");
+        in->min_spp < 1 || !(in->target_error >= 0.0) || !isfinite(in->target_error) ||
+        !(in->caustic_paths > 0.0 && in->caustic_paths <= 1.0))
+        return invalid(err, name,
+                       "integrator: spp, max_depth, min_spp, target_error or caustic_paths out of range");
     if (!non_negative_colour(scene->background))
         return invalid(err, name, "background: expected a finite colour ≥ 0");
     for (int i = 0; i < scene->material_count; i++) {

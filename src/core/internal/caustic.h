@@ -55,6 +55,9 @@ typedef struct caustic_pair {
 #define CAUSTIC_MAX_PAIRS 64
 
 typedef struct caustic_paths {
+    /* A sample traces its light path with this probability (the scene's
+     * caustic_paths): part of every density below. */
+    double trace_probability;
     caustic_pair pairs[CAUSTIC_MAX_PAIRS];
     int pair_count; /* 0: no caustic connections */
     int max_chain;  /* most specular vertices a light path may cross */
@@ -63,7 +66,7 @@ typedef struct caustic_paths {
 /* Pairs every area light with the scene's non-emissive mirror and glass
  * spheres outside it; none when there are more than CAUSTIC_MAX_PAIRS. */
 void caustic_paths_init(caustic_paths *c, const rt_scene *scene, const area_light *lights,
-                        int light_count, int max_depth);
+                        int light_count, int max_depth, double trace_probability);
 
 /* The end of a light path: a non-specular point z reached from the light
  * through `chain` specular vertices. */

@@ -12,6 +12,7 @@ typedef struct sampler {
     rt_sampler_type type;
     uint32_t pixel_seed; /* hash of (pixel, seed) */
     uint32_t index;      /* sample index within the pixel */
+    uint32_t sample_seed; /* hash of (pixel_seed, index), for the hashed dimensions */
 } sampler;
 
 /* Dimensions a camera path uses, so that integrators agree on them. Only the
