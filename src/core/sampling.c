@@ -2,31 +2,32 @@
  * Each pdf is stated in sampling.h and checked by a chi-square test. */
 #include "internal/sampling.h"
 
+static double horner(const double *coefficients, int count, double x)
+{
+    double p = coefficients[0];
+    for (int i = 1; i < count; i++)
+        p = p * x + coefficients[i];
+    return p;
+}
+
 /* sin and cos of |x| ≤ π/4 by their Taylor series to x¹⁷ and x¹⁸ (the
  * first omitted terms are below 2⁻⁵³ there): inline arithmetic instead of
  * a libm call, which the warps below make once per bounce. */
 static void sincos_octant(double x, double *s, double *c)
 {
+    /* (sin x − x)/x³ and (1 − cos x)/x² as polynomials in x². */
+    static const double sin_series[] = {1.0 / 355687428096000.0, -1.0 / 1307674368000.0,
+                                        1.0 / 6227020800.0,      -1.0 / 39916800.0,
+                                        1.0 / 362880.0,          -1.0 / 5040.0,
+                                        1.0 / 120.0,             -1.0 / 6.0};
+    static const double cos_series[] = {-1.0 / 6402373705728000.0, 1.0 / 20922789888000.0,
+                                        -1.0 / 87178291200.0,      1.0 / 479001600.0,
+                                        -1.0 / 3628800.0,          1.0 / 40320.0,
+                                        -1.0 / 720.0,              1.0 / 24.0,
+                                        -0.5};
     double x2 = x * x;
-    double sp = 1.0 / 355687428096000.0; /* 1/17! */
-    sp = sp * x2 - 1.0 / 1307674368000.0;
-    sp = sp * x2 + 1.0 / 6227020800.0;
-    sp = sp * x2 - 1.0 / 39916800.0;
-    sp = sp * x2 + 1.0 / 362880.0;
-    sp = sp * x2 - 1.0 / 5040.0;
-    sp = sp * x2 + 1.0 / 120.0;
-    sp = sp * x2 - 1.0 / 6.0;
-    *s = x + x * x2 * sp;
-    double cp = 1.0 / 6402373705728000.0; /* 1/18! */
-    cp = cp * x2 - 1.0 / 20922789888000.0;
-    cp = cp * x2 + 1.0 / 87178291200.0;
-    cp = cp * x2 - 1.0 / 479001600.0;
-    cp = cp * x2 + 1.0 / 3628800.0;
-    cp = cp * x2 - 1.0 / 40320.0;
-    cp = cp * x2 + 1.0 / 720.0;
-    cp = cp * x2 - 1.0 / 24.0;
-    cp = cp * x2 + 0.5;
-    *c = 1.0 - x2 * cp;
+    *s = x + x * x2 * horner(sin_series, 8, x2);
+    *c = 1.0 + x2 * horner(cos_series, 9, x2);
 }
 
 /* sin and cos of 2πt for t ∈ [0, 1). The reduction is exact in binary:
