@@ -283,33 +283,19 @@ static void *worker(void *arg)
     return NULL;
 }
 
-static int splat_compare(const void *a, const void *b)
-{
-    const splat *x = a, *y = b;
-    if (x->index != y->index)
-        return x->index < y->index ? -1 : 1;
-    return x < y ? -1 : x > y; /* never equal: distinct items of one array */
-}
-
 /* Adds the pass's splats in (sample index, tile, order made) order, then
- * refreshes every pixel's total and display. False if a list ran out of
- * memory (its splats are lost, the render must report it). */
+ * refreshes every pixel's total and display. Each list is in index order:
+ * a tile is always rendered whole (cancelling stops between tiles), so its
+ * pixels share their sample count. False if a list ran out of memory (its
+ * splats are lost, the render must report it). */
 static bool merge_splats(rt_renderer *r, splat_list *lists, int tile_count)
 {
     bool ok = true;
     size_t *next = calloc((size_t)tile_count + 1, sizeof *next);
     if (!next)
         ok = false;
-    for (int t = 0; t < tile_count; t++) {
-        splat_list *l = &lists[t];
-        ok = ok && !l->failed;
-        /* Made in index order unless an earlier pass was cut short. */
-        for (size_t i = 1; i < l->count; i++)
-            if (l->items[i].index < l->items[i - 1].index) {
-                qsort(l->items, l->count, sizeof *l->items, splat_compare);
-                break;
-            }
-    }
+    for (int t = 0; t < tile_count; t++)
+        ok = ok && !lists[t].failed;
     for (bool more = next != NULL; more;) {
         uint32_t lowest = UINT32_MAX;
         more = false;
