@@ -9,7 +9,9 @@
  *       DIR/NAME_<variant>.csv and DIR/NAME_ratios.txt.
  *
  * Every variant is rendered twice, with seeds 1 and 2 (independent Owen
- * scrambles or independent streams). The measured error is the mean of the
+ * scrambles or independent streams); below 16 spp the error of a point is
+ * averaged over 16/spp such pairs (seeds 3 and 4, …), its time is the first
+ * pair's. The measured error is the mean of the
  * two renders' errors against the reference, less the reference's own
  * variance (E[(x−ref)²] = MSE(x) + Var(ref) for an independent reference,
  * whose per-pixel variance REF.var.pfm holds). The estimated error comes from
@@ -36,6 +38,10 @@
 #define RATIO_SAMPLES 9   /* log-spaced times at which curves are compared */
 #define ADAPTIVE_MIN_SPP 16
 #define ADAPTIVE_PASS 16
+/* Below this many samples per pixel a point's error is averaged over
+ * SEED_SAMPLES / spp pairs of renders: at 1–4 spp two renders leave ±40 %
+ * of noise in the measured relMSE itself (fireflies). */
+#define SEED_SAMPLES 16
 
 typedef struct image {
     int width, height;
@@ -225,6 +231,37 @@ static bool pair_measure(const pair *pr, const reference *rf, point *pt)
     return true;
 }
 
+/* Averages the errors of more seed pairs into pt (its time stays the
+ * progressive pair's): pairs 2…, seeds 3 and 4, 5 and 6, … */
+static bool add_seed_pairs(const rt_scene *base, const variant *v, const reference *ref,
+                           int threads, int spp, point *pt)
+{
+    int pairs = SEED_SAMPLES / spp;
+    double relmse_raw = pt->relmse_raw, mse = pt->rmse * pt->rmse, est_relmse = pt->est_relmse,
+           est_mse = pt->est_rmse * pt->est_rmse;
+    for (int g = 1; g < pairs; g++) {
+        pair pr;
+        point extra;
+        bool ok = pair_create(&pr, base, v, spp, 0.0, threads, 1 + 2 * (uint32_t)g) &&
+                  pair_render(&pr, spp) && pair_measure(&pr, ref, &extra);
+        pair_free(&pr);
+        if (!ok)
+            return false;
+        relmse_raw += extra.relmse_raw;
+        mse += extra.rmse * extra.rmse;
+        est_relmse += extra.est_relmse;
+        est_mse += extra.est_rmse * extra.est_rmse;
+    }
+    if (pairs > 1) {
+        pt->relmse_raw = relmse_raw / pairs;
+        pt->relmse = fmax(pt->relmse_raw - ref->relmse_floor, 1e-3 * pt->relmse_raw);
+        pt->rmse = sqrt(mse / pairs);
+        pt->est_relmse = est_relmse / pairs;
+        pt->est_rmse = sqrt(est_mse / pairs);
+    }
+    return true;
+}
+
 static void print_point(const curve *cv, const point *pt)
 {
     printf("  %-12s %6d %8.1f %7.4f %9.3f %9.3f %11.4e %11.4e %11.4e %11.4e\n", cv->v->name,
@@ -263,7 +300,8 @@ static bool run_uniform(curve *const *cvs, int count, const rt_scene *base, cons
             ok = pair_render(&pairs[i], spp - done);
             point *pt = &cv->p[cv->n];
             *pt = (point){.spp = spp};
-            if (ok && !(ok = pair_measure(&pairs[i], ref, pt)))
+            if (ok && !(ok = pair_measure(&pairs[i], ref, pt) &&
+                             add_seed_pairs(base, cv->v, ref, threads, spp, pt)))
                 fprintf(stderr, "bench_error: a pixel is NaN or infinite at %d spp\n", spp);
             if (!ok)
                 break;
@@ -571,7 +609,7 @@ static int measure_variants(rt_scene *scene, const options *o)
         return 1;
     }
     static curve curves[VARIANT_COUNT];
-    printf("%s (%s), %d×%d, two seeds per point; reference relMSE %.2e:\n", o->name, o->scene,
+    printf("%s (%s), %d×%d, two seeds per point (errors over 2·16/spp below 16 spp); reference relMSE %.2e:\n", o->name, o->scene,
            scene->width, scene->height, ref.relmse_floor);
     printf("  %-12s %6s %8s %7s %9s %9s %11s %11s %11s %11s\n", "variant", "spp", "mean spp",
            "target", "CPU s", "wall s", "RMSE", "relMSE", "est RMSE", "est relMSE");
