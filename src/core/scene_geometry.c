@@ -274,11 +274,20 @@ typedef struct quad_entry {
     float entry;
 } quad_entry;
 
+/* Bit k set when child k of the quad is an inner node (count 0). */
+static inline int quad_inner_mask(const bvh_quad *q)
+{
+    __m128i count = _mm_load_si128((const __m128i *)q->count);
+    return _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(count, _mm_setzero_si128())));
+}
+
 /* The quad traversal: four children tested at once; a hit leaf is
  * intersected at once (it may shorten the ray before its siblings are
  * entered), inner children are visited nearest first, and a node popped
  * behind the nearest hit so far is skipped. Entry distances are the quad
- * test's float lower bounds, compared with quad_limit(best->t). */
+ * test's float lower bounds, compared with quad_limit(best->t). Of inner
+ * children at the same entry distance the last is visited first; one hit
+ * inner child (the common case) is entered without sorting. */
 static void quads_nearest(const scene_geometry *g, const rt_ray *r, double tmin, nearest *best)
 {
     const bvh_quad *quads = g->triangle_quads;
@@ -287,20 +296,23 @@ static void quads_nearest(const scene_geometry *g, const rt_ray *r, double tmin,
     bool have_tr = false;
     /* Rounded to nearest: within 2⁻²⁴ relative, which QUAD_WIDEN covers. */
     const float tmin_f = (float)tmin;
+    float tmax_f = (float)best->t, limit = quad_limit(best->t);
     quad_entry stack[3 * BVH_STACK];
     int top = 0;
     uint32_t quad = 0;
     for (;;) {
         const bvh_quad *q = &quads[quad];
         float t[4];
-        int mask = bvh_quad_hit(q, &qr, tmin_f, (float)best->t, t);
-        quad_entry inner[4], leaves[4];
-        int n = 0, leaf_count = 0;
-        for (; mask; mask &= mask - 1) {
-            int k = __builtin_ctz((unsigned)mask);
-            if (q->count[k]) {
-                /* The leaf's triangles are fetched while the other children
-                 * are sorted; leaves are then intersected nearest first. */
+        int mask = bvh_quad_hit(q, &qr, tmin_f, tmax_f, t);
+        int inner_mask = quad_inner_mask(q);
+        int inner = mask & inner_mask, leaf_mask = mask & ~inner_mask;
+        if (leaf_mask) {
+            /* The leaves' triangles are fetched while they are sorted;
+             * they are then intersected nearest first. */
+            quad_entry leaves[4];
+            int leaf_count = 0;
+            for (; leaf_mask; leaf_mask &= leaf_mask - 1) {
+                int k = __builtin_ctz((unsigned)leaf_mask);
                 prefetch_triangles(g, q->index[k], q->count[k]);
                 int at = leaf_count++;
                 while (at > 0 && leaves[at - 1].entry > t[k]) {
@@ -308,36 +320,52 @@ static void quads_nearest(const scene_geometry *g, const rt_ray *r, double tmin,
                     at--;
                 }
                 leaves[at] = (quad_entry){(uint32_t)k, t[k]};
+            }
+            if (!have_tr) {
+                tr = tri_ray_make(r);
+                have_tr = true;
+            }
+            for (int l = 0; l < leaf_count; l++) {
+                uint32_t k = leaves[l].quad;
+                if (leaves[l].entry <= quad_limit(best->t))
+                    leaf_nearest(g, &tr, q->index[k], q->count[k], tmin, best);
+            }
+            tmax_f = (float)best->t;
+            limit = quad_limit(best->t);
+        }
+        if (inner && !(inner & (inner - 1))) {
+            int k = __builtin_ctz((unsigned)inner);
+            if (t[k] <= limit) {
+                quad = q->index[k];
                 continue;
             }
-            /* Both cache lines of the child, while its siblings are tested. */
-            const char *child = (const char *)&quads[q->index[k]];
-            _mm_prefetch(child, _MM_HINT_T0);
-            _mm_prefetch(child + 64, _MM_HINT_T0);
-            /* Insertion by entry distance, farthest first. */
-            int at = n++;
-            while (at > 0 && inner[at - 1].entry < t[k]) {
-                inner[at] = inner[at - 1];
-                at--;
+        } else if (inner) {
+            /* Insertion by entry distance, farthest first; the nearest is
+             * entered, the others pushed. */
+            quad_entry sorted[4];
+            int n = 0;
+            for (; inner; inner &= inner - 1) {
+                int k = __builtin_ctz((unsigned)inner);
+                int at = n++;
+                while (at > 0 && sorted[at - 1].entry < t[k]) {
+                    sorted[at] = sorted[at - 1];
+                    at--;
+                }
+                sorted[at] = (quad_entry){q->index[k], t[k]};
             }
-            inner[at] = (quad_entry){q->index[k], t[k]};
-        }
-        if (leaf_count && !have_tr) {
-            tr = tri_ray_make(r);
-            have_tr = true;
-        }
-        for (int l = 0; l < leaf_count; l++) {
-            uint32_t k = leaves[l].quad;
-            if (leaves[l].entry <= quad_limit(best->t))
-                leaf_nearest(g, &tr, q->index[k], q->count[k], tmin, best);
-        }
-        float limit = quad_limit(best->t);
-        for (int k = 0; k + 1 < n; k++)
-            if (inner[k].entry <= limit)
-                stack[top++] = inner[k];
-        if (n > 0 && inner[n - 1].entry <= limit) {
-            quad = inner[n - 1].quad;
-            continue;
+            /* The pushed children are fetched (both cache lines) while the
+             * nearest one's subtree is traversed; that one is loaded at once. */
+            for (int k = 0; k + 1 < n; k++)
+                if (sorted[k].entry <= limit) {
+                    const char *child = (const char *)&quads[sorted[k].quad];
+                    _mm_prefetch(child, _MM_HINT_T0);
+                    _mm_prefetch(child + 64, _MM_HINT_T0);
+                    stack[top++] = sorted[k];
+                }
+            if (sorted[n - 1].entry <= limit) {
+                quad = sorted[n - 1].quad;
+                continue;
+            }
         }
         do {
             if (top == 0)
@@ -362,18 +390,19 @@ static bool quads_occluded(const scene_geometry *g, const rt_ray *r, double tmax
         const bvh_quad *q = &quads[quad];
         float t[4];
         int mask = bvh_quad_hit(q, &qr, 0.0f, tmax_f, t);
-        int leaves = 0;
-        for (; mask; mask &= mask - 1) {
-            int k = __builtin_ctz((unsigned)mask);
-            if (q->count[k]) {
-                prefetch_triangles(g, q->index[k], q->count[k]);
-                leaves |= 1 << k;
-                continue;
-            }
-            const char *child = (const char *)&quads[q->index[k]];
-            _mm_prefetch(child, _MM_HINT_T0);
-            _mm_prefetch(child + 64, _MM_HINT_T0);
-            stack[top++] = q->index[k];
+        int inner_mask = quad_inner_mask(q);
+        int leaves = mask & ~inner_mask;
+        for (int m = leaves; m; m &= m - 1) {
+            int k = __builtin_ctz((unsigned)m);
+            prefetch_triangles(g, q->index[k], q->count[k]);
+        }
+        /* Pushed in child order, the last visited next; both cache lines
+         * of each are fetched while the leaves are tested. */
+        for (int m = mask & inner_mask; m; m &= m - 1) {
+            uint32_t child = q->index[__builtin_ctz((unsigned)m)];
+            _mm_prefetch((const char *)&quads[child], _MM_HINT_T0);
+            _mm_prefetch((const char *)&quads[child] + 64, _MM_HINT_T0);
+            stack[top++] = child;
         }
         if (leaves && !have_tr) {
             tr = tri_ray_make(r);
@@ -618,11 +647,16 @@ static bool finish(const scene_geometry *g, const rt_ray *r, const nearest *best
     return false;
 }
 
+/* Each kind is tested only when the scene has some: a mesh scene's rays,
+ * most of which miss the mesh after a node or two, then pay for neither the
+ * sphere nor the plane query's set-up. */
 bool scene_intersect(const scene_geometry *g, const rt_ray *r, double tmin, double tmax, hit *out)
 {
     nearest best = {tmax, -1, 0, {0, 0, 0, 0}};
-    spheres_nearest(g, r, tmin, &best);
-    planes_nearest(g, r, tmin, &best);
+    if (g->sphere_count > 0)
+        spheres_nearest(g, r, tmin, &best);
+    if (g->plane_count > 0)
+        planes_nearest(g, r, tmin, &best);
     if (g->triangle_count > 0)
         triangles_nearest(g, r, tmin, &best);
     return finish(g, r, &best, out);
@@ -630,7 +664,8 @@ bool scene_intersect(const scene_geometry *g, const rt_ray *r, double tmin, doub
 
 bool scene_occluded(const scene_geometry *g, const rt_ray *r, double tmax)
 {
-    return spheres_occluded(g, r, tmax) || planes_occluded(g, r, tmax) ||
+    return (g->sphere_count > 0 && spheres_occluded(g, r, tmax)) ||
+           (g->plane_count > 0 && planes_occluded(g, r, tmax)) ||
            (g->triangle_count > 0 && triangles_occluded(g, r, tmax));
 }
 

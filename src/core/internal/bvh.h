@@ -115,58 +115,102 @@ static inline bool bvh_box_hit(const float bounds[2][3], const bvh_ray *r, doubl
 
 typedef struct quad_ray {
     __m128 org_near[3], org_far[3], inv[3];
-    int near[3], far[3]; /* where in a quad's bounds each axis's planes lie */
+    /* Byte offsets in a quad's bounds of each axis's entry and exit planes. */
+    intptr_t near[3], far[3];
 } quad_ray;
 
 /* The origin's coordinate f = (float)o is within half an ulp of o, and
  * |f|·2⁻²³ is at least an ulp of f, so f ± (|f|·2⁻²³ + 2⁻¹²⁶) rounds to a
  * float at or beyond o on that side (2⁻¹²⁶ covers o that round to zero or
- * to subnormals). No branch: the rounding direction of (float)o is
- * random, and a branch on it costs more than the whole computation. */
-static inline void origin_bounds(double o, float *below, float *above)
+ * to subnormals). The float reciprocal 1/(float)d carries two roundings;
+ * with the subtraction and the product that is γ(4), still inside
+ * QUAD_WIDEN. An axis with |o| > 2⁶⁴, or with a direction component d ≠ 0
+ * outside [2⁻⁶⁴, 2⁶⁴], does not cull (there float products could leave the
+ * normal range); d = ±0 gives an infinite reciprocal of the right sign, and
+ * the NaN of 0·∞ for an origin on the plane is ignored by the test.
+ *
+ * The three axes are set up at once, one per SSE lane (x, y, z, and a
+ * fourth that is never used), without a branch but for the rare axis that
+ * does not cull: the per-axis scalar form cost a fifth of a coherent ray's
+ * instructions, and most such rays miss the mesh after a node or two. The
+ * lanes do the scalar form's operations, so the values are the same. */
+static inline __m128 quad_float3(__m128d xy, __m128d z)
 {
-    float f = (float)o;
-    float pad = fabsf(f) * 0x1p-23f + 0x1p-126f;
-    *below = f - pad;
-    *above = f + pad;
+    return _mm_movelh_ps(_mm_cvtpd_ps(xy), _mm_cvtpd_ps(z));
 }
 
-/* The float reciprocal 1/(float)d carries two roundings; with the
- * subtraction and the product that is γ(4), still inside QUAD_WIDEN. An
- * axis with |o| > 2⁶⁴, or with a direction component d ≠ 0 outside
- * [2⁻⁶⁴, 2⁶⁴], does not cull (there float products could leave the normal
- * range); d = ±0 gives an infinite reciprocal of the right sign, and the
- * NaN of 0·∞ for an origin on the plane is ignored by the test. */
+static inline __m128 quad_select(__m128 mask, __m128 a, __m128 b)
+{
+    return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b));
+}
+
+/* Lane `lane` of v in all four (one instruction, where shufps needs a copy). */
+#define QUAD_SPLAT(v, lane) _mm_castsi128_ps(_mm_shuffle_epi32(_mm_castps_si128(v), (lane) * 0x55))
+
+/* Lanes whose axis culls: |o| ≤ 2⁶⁴ and d ±0 or within [2⁻⁶⁴, 2⁶⁴] (NaN fails). */
+static inline __m128d quad_axis_culls(__m128d o, __m128d d)
+{
+    const __m128d magnitude = _mm_castsi128_pd(_mm_set1_epi64x(INT64_MAX));
+    const __m128d big = _mm_set1_pd(0x1p64), abs_d = _mm_and_pd(d, magnitude);
+    return _mm_and_pd(_mm_cmple_pd(_mm_and_pd(o, magnitude), big),
+                      _mm_or_pd(_mm_cmpeq_pd(d, _mm_setzero_pd()),
+                                _mm_and_pd(_mm_cmpge_pd(abs_d, _mm_set1_pd(0x1p-64)),
+                                           _mm_cmple_pd(abs_d, big))));
+}
+
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
 static inline quad_ray quad_ray_make(const rt_ray *r)
 {
-    const double o[3] = {r->origin.x, r->origin.y, r->origin.z};
-    const double d[3] = {r->direction.x, r->direction.y, r->direction.z};
-    quad_ray q;
-    for (int a = 0; a < 3; a++) {
-        int sign = signbit(d[a]) != 0;
-        float below, above, inv;
-        origin_bounds(o[a], &below, &above);
-        inv = 1.0f / (float)d[a];
-        if (!(fabs(o[a]) <= 0x1p64) || !(d[a] == 0.0 || (fabs(d[a]) >= 0x1p-64 && fabs(d[a]) <= 0x1p64))) {
-            /* (lo − FLT_MAX)·∞ = −∞ and (hi + FLT_MAX)·∞ = +∞ (or NaN,
-             * ignored): every box spans the axis, but an empty slot's
-             * (+∞, −∞) box still gives +∞ and −∞, so a ray that culls on
-             * no axis (a NaN direction) still skips empty slots. */
-            sign = 0;
-            above = FLT_MAX;
-            below = -FLT_MAX;
-            inv = INFINITY;
-        }
-        /* The entry plane's distance is made smaller by moving the origin
-         * away from the ray's direction, the exit plane's larger. */
-        q.org_near[a] = _mm_set1_ps(sign ? below : above);
-        q.org_far[a] = _mm_set1_ps(sign ? above : below);
-        q.inv[a] = _mm_set1_ps(inv);
-        q.near[a] = 8 * a + 4 * sign;
-        q.far[a] = 8 * a + 4 * (1 - sign);
+    const __m128d o_xy = _mm_set_pd(r->origin.y, r->origin.x), o_z = _mm_set_sd(r->origin.z);
+    const __m128d d_xy = _mm_set_pd(r->direction.y, r->direction.x);
+    const __m128d d_z = _mm_set_sd(r->direction.z);
+    const __m128 f = quad_float3(o_xy, o_z), d = quad_float3(d_xy, d_z);
+    const __m128 abs_f = _mm_andnot_ps(_mm_set1_ps(-0.0f), f);
+    const __m128 pad = _mm_add_ps(_mm_mul_ps(abs_f, _mm_set1_ps(0x1p-23f)), _mm_set1_ps(0x1p-126f));
+    __m128 below = _mm_sub_ps(f, pad), above = _mm_add_ps(f, pad);
+    __m128 inv = _mm_div_ps(_mm_set1_ps(1.0f), d);
+    /* The float conversion keeps d's sign, also for d that round to ±0. */
+    __m128 negative = _mm_castsi128_ps(_mm_srai_epi32(_mm_castps_si128(d), 31));
+    /* Of each double mask's lanes the low halves, one float lane per axis. */
+    const __m128 culls = _mm_shuffle_ps(_mm_castpd_ps(quad_axis_culls(o_xy, d_xy)),
+                                        _mm_castpd_ps(quad_axis_culls(o_z, d_z)),
+                                        _MM_SHUFFLE(2, 0, 2, 0));
+    if ((_mm_movemask_ps(culls) & 7) != 7) {
+        /* An axis that does not cull: (lo − FLT_MAX)·∞ = −∞ and (hi +
+         * FLT_MAX)·∞ = +∞ (or NaN, ignored): every box spans the axis, but
+         * an empty slot's (+∞, −∞) box still gives +∞ and −∞, so a ray that
+         * culls on no axis (a NaN direction) still skips empty slots. */
+        below = quad_select(culls, below, _mm_set1_ps(-FLT_MAX));
+        above = quad_select(culls, above, _mm_set1_ps(FLT_MAX));
+        inv = quad_select(culls, inv, _mm_set1_ps(INFINITY));
+        negative = _mm_and_ps(culls, negative);
     }
+    /* The entry plane's distance is made smaller by moving the origin away
+     * from the ray's direction, the exit plane's larger. */
+    const __m128 near = quad_select(negative, below, above);
+    const __m128 far = quad_select(negative, above, below);
+    const int signs = _mm_movemask_ps(negative);
+    quad_ray q;
+    q.org_near[0] = QUAD_SPLAT(near, 0);
+    q.org_near[1] = QUAD_SPLAT(near, 1);
+    q.org_near[2] = QUAD_SPLAT(near, 2);
+    q.org_far[0] = QUAD_SPLAT(far, 0);
+    q.org_far[1] = QUAD_SPLAT(far, 1);
+    q.org_far[2] = QUAD_SPLAT(far, 2);
+    q.inv[0] = QUAD_SPLAT(inv, 0);
+    q.inv[1] = QUAD_SPLAT(inv, 1);
+    q.inv[2] = QUAD_SPLAT(inv, 2);
+    /* bounds[a][0] is 32 a bytes in, bounds[a][1] 16 more. */
+    q.near[0] = (signs & 1) << 4;
+    q.near[1] = 32 + ((signs & 2) << 3);
+    q.near[2] = 64 + ((signs & 4) << 2);
+    for (int a = 0; a < 3; a++)
+        q.far[a] = q.near[a] ^ 16;
     return q;
 }
+#undef QUAD_SPLAT
 
 /* bvh_box_hit for four children at once: bit k of the result is set when
  * child k may overlap [tmin, tmax], entry[k] a lower bound (within γ) of
@@ -174,8 +218,10 @@ static inline quad_ray quad_ray_make(const rt_ray *r)
  * first is NaN, which ignores NaN slabs as the scalar test does. */
 #define QUAD_SLAB(a)                                                                               \
     do {                                                                                           \
-        __m128 t0 = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(b + r->near[a]), r->org_near[a]), r->inv[a]); \
-        __m128 t1 = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(b + r->far[a]), r->org_far[a]), r->inv[a]);   \
+        __m128 near = _mm_load_ps((const float *)(b + r->near[a]));                                \
+        __m128 far = _mm_load_ps((const float *)(b + r->far[a]));                                  \
+        __m128 t0 = _mm_mul_ps(_mm_sub_ps(near, r->org_near[a]), r->inv[a]);                       \
+        __m128 t1 = _mm_mul_ps(_mm_sub_ps(far, r->org_far[a]), r->inv[a]);                         \
         lo = _mm_max_ps(t0, lo);                                                                   \
         hi = _mm_min_ps(t1, hi);                                                                   \
     } while (0)
@@ -186,7 +232,7 @@ __attribute__((always_inline))
 static inline int bvh_quad_hit(const bvh_quad *q, const quad_ray *r, float tmin, float tmax,
                                float entry[4])
 {
-    const float *b = &q->bounds[0][0][0];
+    const char *b = (const char *)q->bounds;
     __m128 lo = _mm_set1_ps(tmin), hi = _mm_set1_ps(tmax);
     /* Unrolled by hand: GCC's -O2 keeps the loop and reloads the offsets. */
     QUAD_SLAB(0);

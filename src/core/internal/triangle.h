@@ -127,21 +127,31 @@ static inline __m128d tri_pair(const float *a, const float *b, int c)
     return _mm_set_pd((double)b[c], (double)a[c]);
 }
 
+/* Vertex v of both triangles translated and sheared: x and y of the ray's
+ * frame (written out three times, not looped: GCC keeps a loop and its
+ * arrays in memory). */
+static inline void tri_pair_vertex(const float *a, const float *b, int v, int kx, int ky, int kz,
+                                   const __m128d origin[3], __m128d sx, __m128d sy, __m128d *x,
+                                   __m128d *y)
+{
+    __m128d z = _mm_sub_pd(tri_pair(a, b, 3 * v + kz), origin[2]);
+    *x = _mm_add_pd(_mm_sub_pd(tri_pair(a, b, 3 * v + kx), origin[0]), _mm_mul_pd(sx, z));
+    *y = _mm_add_pd(_mm_sub_pd(tri_pair(a, b, 3 * v + ky), origin[1]), _mm_mul_pd(sy, z));
+}
+
 static inline int triangle_pair_edges(const tri_ray *tr, const float *a, const float *b)
 {
     const int kx = tr->kx, ky = tr->ky, kz = tr->kz;
     const double ox[3] = {tr->origin.x, tr->origin.y, tr->origin.z};
-    const __m128d oxk = _mm_set1_pd(ox[kx]), oyk = _mm_set1_pd(ox[ky]), ozk = _mm_set1_pd(ox[kz]);
+    const __m128d origin[3] = {_mm_set1_pd(ox[kx]), _mm_set1_pd(ox[ky]), _mm_set1_pd(ox[kz])};
     const __m128d sx = _mm_set1_pd(tr->sx), sy = _mm_set1_pd(tr->sy);
-    __m128d x[3], y[3];
-    for (int v = 0; v < 3; v++) {
-        __m128d z = _mm_sub_pd(tri_pair(a, b, 3 * v + kz), ozk);
-        x[v] = _mm_add_pd(_mm_sub_pd(tri_pair(a, b, 3 * v + kx), oxk), _mm_mul_pd(sx, z));
-        y[v] = _mm_add_pd(_mm_sub_pd(tri_pair(a, b, 3 * v + ky), oyk), _mm_mul_pd(sy, z));
-    }
-    __m128d e0 = _mm_sub_pd(_mm_mul_pd(x[1], y[2]), _mm_mul_pd(y[1], x[2]));
-    __m128d e1 = _mm_sub_pd(_mm_mul_pd(x[2], y[0]), _mm_mul_pd(y[2], x[0]));
-    __m128d e2 = _mm_sub_pd(_mm_mul_pd(x[0], y[1]), _mm_mul_pd(y[0], x[1]));
+    __m128d x0, y0, x1, y1, x2, y2;
+    tri_pair_vertex(a, b, 0, kx, ky, kz, origin, sx, sy, &x0, &y0);
+    tri_pair_vertex(a, b, 1, kx, ky, kz, origin, sx, sy, &x1, &y1);
+    tri_pair_vertex(a, b, 2, kx, ky, kz, origin, sx, sy, &x2, &y2);
+    __m128d e0 = _mm_sub_pd(_mm_mul_pd(x1, y2), _mm_mul_pd(y1, x2));
+    __m128d e1 = _mm_sub_pd(_mm_mul_pd(x2, y0), _mm_mul_pd(y2, x0));
+    __m128d e2 = _mm_sub_pd(_mm_mul_pd(x0, y1), _mm_mul_pd(y0, x1));
     const __m128d zero = _mm_setzero_pd();
     __m128d neg = _mm_or_pd(_mm_or_pd(_mm_cmplt_pd(e0, zero), _mm_cmplt_pd(e1, zero)), _mm_cmplt_pd(e2, zero));
     __m128d pos = _mm_or_pd(_mm_or_pd(_mm_cmpgt_pd(e0, zero), _mm_cmpgt_pd(e1, zero)), _mm_cmpgt_pd(e2, zero));
