@@ -54,18 +54,29 @@ static inline uint32_t laine_karras_permutation(uint32_t x, uint32_t seed)
     return x;
 }
 
-static inline uint32_t nested_uniform_scramble(uint32_t x, uint32_t seed)
+/* A nested uniform scramble is reverse ∘ LK ∘ reverse. The shuffled index
+ * is only ever fed to the Sobol tables and the Sobol value only ever to the
+ * value's scramble, so the tables take the index bit-reversed and give the
+ * value bit-reversed (tools/gen_sobol_tables.py): two of the four
+ * reversals per coordinate fall away, with the same numbers out. */
+static inline uint32_t shuffled_index_reversed(uint32_t index, uint32_t seed)
 {
-    return reverse_bits(laine_karras_permutation(reverse_bits(x), seed));
+    return laine_karras_permutation(reverse_bits(index), seed);
 }
 
-/* The Sobol point's coordinate `dim` at `index`: the XOR of the direction
- * numbers selected by the index's bits, four bytes at a time. */
-static inline uint32_t sobol_sample(uint32_t index, uint32_t dim)
+static inline uint32_t scramble_reversed(uint32_t x_reversed, uint32_t seed)
 {
-    const uint32_t (*table)[256] = sobol_byte_tables[dim];
-    return table[0][index & 0xffu] ^ table[1][(index >> 8) & 0xffu] ^
-           table[2][(index >> 16) & 0xffu] ^ table[3][index >> 24];
+    return reverse_bits(laine_karras_permutation(x_reversed, seed));
+}
+
+/* The bit-reversed Sobol coordinate `dim` at the index whose bit reversal
+ * is `index_reversed`: the XOR of the direction numbers its bits select,
+ * four bytes at a time. */
+static inline uint32_t sobol_sample_reversed(uint32_t index_reversed, uint32_t dim)
+{
+    const uint32_t (*table)[256] = sobol_reversed_tables[dim];
+    return table[0][index_reversed & 0xffu] ^ table[1][(index_reversed >> 8) & 0xffu] ^
+           table[2][(index_reversed >> 16) & 0xffu] ^ table[3][index_reversed >> 24];
 }
 
 void sampler_start(sampler *s, rt_sampler_type type, uint32_t pixel, uint32_t index,
@@ -94,9 +105,9 @@ double sampler_get(const sampler *s, uint32_t dim)
         return to_unit(hash_u32(h));
     }
     uint32_t block_seed = hash_combine(s->pixel_seed, dim / 4u);
-    uint32_t shuffled = nested_uniform_scramble(s->index, block_seed);
-    uint32_t x = sobol_sample(shuffled, dim % 4u);
-    return to_unit(nested_uniform_scramble(x, hash_combine(block_seed, dim % 4u + 1u)));
+    uint32_t shuffled = shuffled_index_reversed(s->index, block_seed);
+    uint32_t x = sobol_sample_reversed(shuffled, dim % 4u);
+    return to_unit(scramble_reversed(x, hash_combine(block_seed, dim % 4u + 1u)));
 }
 
 void sampler_get2(const sampler *s, uint32_t dim, double *u, double *v)
@@ -108,8 +119,9 @@ void sampler_get2(const sampler *s, uint32_t dim, double *u, double *v)
     }
     /* Both coordinates share the block's shuffled index: one scramble less. */
     uint32_t block_seed = hash_combine(s->pixel_seed, dim / 4u);
-    uint32_t shuffled = nested_uniform_scramble(s->index, block_seed);
-    uint32_t x = sobol_sample(shuffled, dim % 4u), y = sobol_sample(shuffled, dim % 4u + 1u);
-    *u = to_unit(nested_uniform_scramble(x, hash_combine(block_seed, dim % 4u + 1u)));
-    *v = to_unit(nested_uniform_scramble(y, hash_combine(block_seed, dim % 4u + 2u)));
+    uint32_t shuffled = shuffled_index_reversed(s->index, block_seed);
+    uint32_t x = sobol_sample_reversed(shuffled, dim % 4u);
+    uint32_t y = sobol_sample_reversed(shuffled, dim % 4u + 1u);
+    *u = to_unit(scramble_reversed(x, hash_combine(block_seed, dim % 4u + 1u)));
+    *v = to_unit(scramble_reversed(y, hash_combine(block_seed, dim % 4u + 2u)));
 }
