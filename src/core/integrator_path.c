@@ -80,6 +80,17 @@ static double caustic_ratio(double eye_pdf, double z_pdf, double distance2, doub
     return eye_pdf * z_pdf / (distance2 * density);
 }
 
+/* True if nothing blocks the segment between two offset points (a shadow
+ * ray that stops just short of `to`). */
+static bool segment_clear(const render_context *ctx, rt_vec3 from, rt_vec3 to, uint64_t *rays)
+{
+    rt_vec3 segment = vec3_sub(to, from);
+    double length = vec3_norm(segment);
+    rt_ray shadow = {from, vec3_scale(segment, 1.0 / length)};
+    (*rays)++;
+    return !scene_occluded(&ctx->geometry, &shadow, length * (1.0 - 1e-7));
+}
+
 /* What the light path's end z sends toward wo_z of the light that reached
  * it along lv->wi: f·|cos θi| with z's shading normal, the pdf with which
  * z's BSDF would draw lv->wi, and |cos θi| on the geometric normal (the
@@ -122,11 +133,7 @@ static rt_vec3 caustic_connect(const render_context *ctx, const hit *h, rt_vec3 
         return zero;
     rt_vec3 origin = offset_origin(h->point, facing_normal(h->normal, vec3_neg(dir)), h->scale);
     rt_vec3 target = offset_origin(lv->h.point, facing_normal(lv->h.normal, dir), lv->h.scale);
-    rt_vec3 segment = vec3_sub(target, origin);
-    double length = vec3_norm(segment);
-    rt_ray shadow = {origin, vec3_scale(segment, 1.0 / length)};
-    (*rays)++;
-    if (scene_occluded(&ctx->geometry, &shadow, length * (1.0 - 1e-7)))
+    if (!segment_clear(ctx, origin, target, rays))
         return zero;
     double r = caustic_ratio(material_pdf(m, wo, dir, h->shading), z_pdf, d2, lv->density);
     double weight = 1.0 / (1.0 + r * r);
@@ -183,11 +190,7 @@ static void caustic_splat(const render_context *ctx, const light_vertex *lv, uin
         return;
     rt_vec3 start = vec3_madd(cam->position, dir, cam->near / cos_theta);
     rt_vec3 origin = offset_origin(lv->h.point, facing_normal(lv->h.normal, dir), lv->h.scale);
-    rt_vec3 segment = vec3_sub(start, origin);
-    double length = vec3_norm(segment);
-    rt_ray shadow = {origin, vec3_scale(segment, 1.0 / length)};
-    (*rays)++;
-    if (scene_occluded(&ctx->geometry, &shadow, length * (1.0 - 1e-7)))
+    if (!segment_clear(ctx, origin, start, rays))
         return;
     double ratio = density * z_pdf / lv->density;
     double weight = 1.0 / (1.0 + ratio * ratio);
