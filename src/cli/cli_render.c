@@ -235,7 +235,7 @@ static void print_stats(const rt_renderer *renderer, const rt_scene *scene)
         fprintf(stderr, "caustics: light paths from %d (light, mirror or glass sphere) pairs, %s\n",
                 plan.caustic_pairs,
                 plan.caustic_splats ? "connected to the eye paths and the camera"
-                                    : "connected to the eye paths (no light tracing: lens or adaptive)");
+                                    : "connected to the eye paths (no light tracing with a lens)");
 }
 
 int cli_render(int argc, char **argv)

@@ -102,10 +102,8 @@ rt_status render_context_init(render_context *ctx, const rt_scene *scene, int th
             caustic_paths_init(&ctx->caustics, scene, ctx->area_lights, ctx->area_light_count,
                                in->max_depth, in->caustic_paths);
         plan->caustic_pairs = ctx->caustics.pair_count;
-        /* Light tracing into the image needs a pinhole (no lens to sample)
-         * and every pixel at the same sample count (sums / count). */
-        plan->caustic_splats = plan->caustic_pairs > 0 && scene->camera.aperture == 0.0 &&
-                               in->target_error == 0.0;
+        /* Light tracing into the image needs a pinhole (no lens to sample). */
+        plan->caustic_splats = plan->caustic_pairs > 0 && scene->camera.aperture == 0.0;
     }
     plan->samples_per_pixel = plan->deterministic ? 1 : in->spp;
     return RT_OK;

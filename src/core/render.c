@@ -16,7 +16,8 @@
  * pixel. Each tile keeps its own list, made sample index by sample index;
  * after the pass the lists are added in (sample index, tile, order made)
  * order to a buffer of their own, the same order for any thread count or
- * pass split, and the pixel's value is (its sum + its splats) / its count. */
+ * pass split, and the pixel's value is (its sum + its scaled splats) / its
+ * count (total_store). */
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdio.h>
@@ -186,6 +187,21 @@ static bool add_sample(rt_renderer *r, int x, int y, const sphere_subset *sphere
     return true;
 }
 
+/* totals = sums + splats, the splats scaled so that totals / count is the
+ * pixel's camera mean plus its light-traced part Σ splats / (light paths
+ * per pixel), whatever the pixel's own count (adaptive sampling): a sample
+ * slot of every pixel traces a light path, so the light paths so far are
+ * samples_total / (W·H) per pixel. With equal counts the scale is exactly
+ * 1 (integers below 2⁵³). */
+static void total_store(rt_renderer *r, size_t p)
+{
+    double scale = r->samples_total > 0 ? (double)r->counts[p] * ((double)r->width * r->height) /
+                                              (double)r->samples_total
+                                        : 0.0;
+    for (int c = 0; c < 3; c++)
+        r->totals[3 * p + c] = r->sums[3 * p + c] + r->splat_sums[3 * p + c] * scale;
+}
+
 /* The display's RGBA of pixel p: the sum of its samples (and splats so
  * far) and their count. Under display_lock. */
 static void display_store(rt_renderer *r, size_t p)
@@ -224,8 +240,7 @@ static void render_tile_samples(rt_renderer *r, int x0, int y0, int x1, int y1, 
         for (int x = x0; x < x1; x++) {
             size_t p = (size_t)y * r->width + x;
             if (r->splat_sums)
-                for (int c = 0; c < 3; c++)
-                    r->totals[3 * p + c] = r->sums[3 * p + c] + r->splat_sums[3 * p + c];
+                total_store(r, p); /* this pass's splats come at its end */
             display_store(r, p);
         }
     pthread_mutex_unlock(&r->display_lock);
@@ -317,8 +332,7 @@ static bool merge_splats(rt_renderer *r, splat_list *lists, int tile_count)
     size_t n = (size_t)r->width * r->height;
     pthread_mutex_lock(&r->display_lock);
     for (size_t p = 0; p < n; p++) {
-        for (int c = 0; c < 3; c++)
-            r->totals[3 * p + c] = r->sums[3 * p + c] + r->splat_sums[3 * p + c];
+        total_store(r, p);
         display_store(r, p);
     }
     pthread_mutex_unlock(&r->display_lock);
