@@ -299,6 +299,14 @@ static void expect_same_sums(const rt_renderer *a, const rt_renderer *b, size_t 
                  "%s: sums differ", what);
 }
 
+/* The render splats light paths, so what follows tests their order too. */
+static void expect_splats(const rt_renderer *r)
+{
+    rt_render_plan plan;
+    rt_renderer_plan_get(r, &plan);
+    cr_expect(plan.caustic_splats, "the plan traces light paths into the image");
+}
+
 Test(transport, cornell_sums_do_not_depend_on_threads_or_passes)
 {
     /* 40×24: partial 16×16 tiles on both axes. */
@@ -307,9 +315,7 @@ Test(transport, cornell_sums_do_not_depend_on_threads_or_passes)
     size_t n = (size_t)scene.width * scene.height;
     rt_renderer *one = renderer_for(&scene, 1), *two = renderer_for(&scene, 2);
     rt_renderer *passes = renderer_for(&scene, 2);
-    rt_render_plan plan;
-    rt_renderer_plan_get(one, &plan);
-    cr_expect(plan.caustic_splats, "light paths splat across tiles: their order is tested too");
+    expect_splats(one);
     rt_renderer_render(one, 8);
     rt_renderer_render(two, 8);
     rt_renderer_render(passes, 1);
@@ -339,9 +345,7 @@ Test(transport, adaptive_sampling_that_stops_no_pixel_equals_uniform_splats_incl
     adaptive.integrator.target_error = 1e-12;
     adaptive.integrator.min_spp = 1;
     rt_renderer *a = renderer_for(&uniform, 2), *b = renderer_for(&adaptive, 2);
-    rt_render_plan plan;
-    rt_renderer_plan_get(b, &plan);
-    cr_expect(plan.caustic_splats, "adaptive sampling traces light paths into the image too");
+    expect_splats(b);
     rt_renderer_render(a, 16);
     rt_renderer_render(b, 8);
     rt_renderer_render(b, 8);
