@@ -290,10 +290,20 @@ static bool run_uniform(curve *const *cvs, int count, const rt_scene *base, cons
         if (!ok)
             count = i + 1; /* free what exists */
     }
+    /* A warm-up render, not timed: the run's first render otherwise pays
+     * for cold caches and clocks (up to 60 % of a 1-spp point). */
+    if (ok) {
+        pair warm;
+        ok = pair_create(&warm, base, cvs[0]->v, 4, 0.0, threads, 1) && pair_render(&warm, 4);
+        pair_free(&warm);
+    }
     double budget = 0.0;
-    for (int spp = 1, done = 0; ok && spp <= limit; done = spp, spp *= 2) {
+    for (int spp = 1, done = 0, level = 0; ok && spp <= limit; done = spp, spp *= 2, level++) {
         bool any = false;
-        for (int i = 0; ok && i < count; i++) {
+        /* Forward at even levels, backward at odd ones: no variant is always
+         * the one that follows the others' extra seed pairs. */
+        for (int step = 0; ok && step < count; step++) {
+            int i = level % 2 == 0 ? step : count - 1 - step;
             curve *cv = cvs[i];
             if (!active[i])
                 continue;
