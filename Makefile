@@ -98,6 +98,12 @@ $(FLAGS_STAMP): FORCE
 	@echo '$(CC) $(CPPFLAGS) $(CFLAGS)' | cmp -s - $@ || echo '$(CC) $(CPPFLAGS) $(CFLAGS)' > $@
 FORCE:
 
+# The eight-wide BVH traversal alone is compiled for AVX2; it runs only
+# where the CPU has it (src/core/internal/traverse.h).
+ifneq ($(filter x86_64 amd64,$(shell uname -m)),)
+$(BUILD)/obj/src/core/traverse8.o: CFLAGS += -mavx2
+endif
+
 $(BUILD)/obj/%.o: %.c $(FLAGS_STAMP)
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -MMD -MP -c $< -o $@

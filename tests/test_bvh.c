@@ -1,5 +1,5 @@
 /* test_bvh.c — the slab test (hits, misses, inside, parallel and on-face
- * rays), the float four-wide test against it, the build's invariants and
+ * rays), the float four- and eight-wide tests against it, the build's invariants and
  * its independence of the thread count, and BVH queries equal to brute
  * force on random rays and rays at vertices and edges of random meshes:
  * same nearest primitive and t, and the same shadow answers. */
@@ -12,6 +12,7 @@
 #include "core/internal/sampling.h"
 #include "core/internal/scene.h"
 #include "core/internal/sphere.h"
+#include "core/internal/traverse.h"
 #include "core/internal/triangle.h"
 
 static const float unit_box[2][3] = {{-1, -1, -1}, {1, 1, 1}};
@@ -73,33 +74,44 @@ static double component(uint32_t *state)
 }
 
 #ifdef __SSE2__
-/* The float four-wide test is conservative against the double slab test:
- * a child the double test keeps is kept, with an entry no later than
+/* The wide test of `width` children (bvh_quad_hit, or the eight-wide one of
+ * traverse8.c) on a node whose bounds are bounds[axis][side][child]. */
+static int wide_box_mask(int width, const void *node, const rt_ray *r, float tmin, float tmax,
+                         float entry[8])
+{
+    if (width == 8)
+        return traverse8_box_mask(node, r, tmin, tmax, entry);
+    quad_ray qr = quad_ray_make(r);
+    return bvh_quad_hit(node, &qr, tmin, tmax, entry);
+}
+
+/* The float wide test is conservative against the double slab test: a
+ * child the double test keeps is kept, with an entry no later than
  * quad_limit of the double entry, on random boxes at scales 1e-3..1e7,
  * origins on faces and corners, and zero, tiny and huge direction
  * components. Also counts that it does cull (a test that always said yes
  * would pass the first part). */
-Test(bvh, quad_test_keeps_every_box_the_slab_test_keeps)
+static void check_wide_box_test(int width)
 {
     uint32_t state = 21;
     int kept = 0, culled = 0, both_miss = 0;
-    bvh_quad *q = aligned_alloc(64, sizeof *q);
+    float *node = aligned_alloc(64, 32 * (size_t)width);
     for (int i = 0; i < 200000; i++) {
-        float box[4][2][3];
-        for (int k = 0; k < 4; k++)
+        float box[8][2][3];
+        for (int k = 0; k < width; k++)
             for (int a = 0; a < 3; a++) {
                 double c = coordinate(&state), e = fabs(c) * uniform(&state) + 1e-3 * uniform(&state);
                 box[k][0][a] = (float)(c - e);
                 box[k][1][a] = (float)(c + e);
-                q->bounds[a][0][k] = box[k][0][a];
-                q->bounds[a][1][k] = box[k][1][a];
+                node[(2 * a) * width + k] = box[k][0][a];
+                node[(2 * a + 1) * width + k] = box[k][1][a];
             }
         rt_ray r = {vec3(coordinate(&state), coordinate(&state), coordinate(&state)),
                     vec3(component(&state), component(&state), component(&state))};
         /* Half the rays aim at a point of a child (keeping any zero
          * component: parallel to that axis). */
         if (i % 2 == 1) {
-            int k = (int)(state % 4);
+            int k = (int)(state % (uint32_t)width);
             double aim[3];
             for (int a = 0; a < 3; a++)
                 aim[a] = box[k][0][a] + uniform(&state) * ((double)box[k][1][a] - box[k][0][a]);
@@ -120,19 +132,18 @@ Test(bvh, quad_test_keeps_every_box_the_slab_test_keeps)
         double tmin = uniform(&state) < 0.5 ? 0.0 : pow(10.0, -6.0 + 8.0 * uniform(&state));
         double tmax = uniform(&state) < 0.3 ? INFINITY : tmin + pow(10.0, -3.0 + 10.0 * uniform(&state));
         bvh_ray br = bvh_ray_make(&r);
-        quad_ray qr = quad_ray_make(&r);
-        float entry[4];
-        int mask = bvh_quad_hit(q, &qr, (float)tmin, (float)tmax, entry);
-        for (int k = 0; k < 4; k++) {
+        float entry[8];
+        int mask = wide_box_mask(width, node, &r, (float)tmin, (float)tmax, entry);
+        for (int k = 0; k < width; k++) {
             double t;
             bool want = bvh_box_hit((const float(*)[3])box[k], &br, tmin, tmax, &t);
             bool got = mask >> k & 1;
             if (want) {
-                cr_assert(got, "ray %d child %d: o (%a %a %a) d (%a %a %a) [%a, %a] culled", i, k,
-                          r.origin.x, r.origin.y, r.origin.z, r.direction.x, r.direction.y,
-                          r.direction.z, tmin, tmax);
-                cr_assert_leq(entry[k], quad_limit(t), "ray %d child %d: entry %a after %a", i, k,
-                              (double)entry[k], t);
+                cr_assert(got, "width %d ray %d child %d: o (%a %a %a) d (%a %a %a) [%a, %a] culled",
+                          width, i, k, r.origin.x, r.origin.y, r.origin.z, r.direction.x,
+                          r.direction.y, r.direction.z, tmin, tmax);
+                cr_assert_leq(entry[k], quad_limit(t), "width %d ray %d child %d: entry %a after %a",
+                              width, i, k, (double)entry[k], t);
                 kept++;
             } else if (!got) {
                 both_miss++;
@@ -141,12 +152,21 @@ Test(bvh, quad_test_keeps_every_box_the_slab_test_keeps)
             }
         }
     }
-    free(q);
-    cr_log_info("quad test: %d kept by both, %d culled by both, %d kept by the float test only", kept,
-                both_miss, culled);
-    cr_expect_gt(kept, 10000);
-    cr_expect_gt(both_miss, 100000, "the float test must cull too");
+    free(node);
+    cr_log_info("%d-wide test: %d kept by both, %d culled by both, %d kept by the float test only",
+                width, kept, both_miss, culled);
+    cr_expect_gt(kept, 2500 * width);
+    cr_expect_gt(both_miss, 25000 * width, "the float test must cull too");
     cr_expect_lt(culled, both_miss / 10, "the float test keeps only a few more boxes");
+}
+
+Test(bvh, quad_test_keeps_every_box_the_slab_test_keeps) { check_wide_box_test(4); }
+
+Test(bvh, oct_test_keeps_every_box_the_slab_test_keeps)
+{
+    if (!geometry_width_available(8))
+        cr_skip_test("no AVX2 on this CPU (or traverse8.c built without it)");
+    check_wide_box_test(8);
 }
 #endif
 
@@ -278,13 +298,16 @@ static bool brute_nearest(const rt_scene *scene, const rt_ray *r, double *t, int
     return *id >= 0;
 }
 
-Test(bvh, triangle_queries_equal_brute_force)
+/* Every query of the tree in its `width`-wide form (2: the binary nodes)
+ * against brute force. */
+static void check_triangle_queries(int width)
 {
     rt_scene scene;
     random_mesh_scene(&scene, 3000, 11);
     scene_geometry g;
-    cr_assert_eq(scene_geometry_build(&g, &scene, 2), RT_OK);
+    cr_assert_eq(scene_geometry_build_with(&g, &scene, &(geometry_options){2, width, false}), RT_OK);
     cr_assert(g.triangle_bvh);
+    cr_assert_eq(g.triangle_width, width == 2 ? 0 : width);
     uint32_t state = 77;
     int hits = 0, ties = 0;
     for (int i = 0; i < 20000; i++) {
@@ -355,6 +378,19 @@ Test(bvh, triangle_queries_equal_brute_force)
     rt_scene_free(&scene);
 }
 
+Test(bvh, triangle_queries_equal_brute_force_binary) { check_triangle_queries(2); }
+
+#ifdef __SSE2__
+Test(bvh, triangle_queries_equal_brute_force_four_wide) { check_triangle_queries(4); }
+#endif
+
+Test(bvh, triangle_queries_equal_brute_force_eight_wide)
+{
+    if (!geometry_width_available(8))
+        cr_skip_test("no AVX2 on this CPU (or traverse8.c built without it)");
+    check_triangle_queries(8);
+}
+
 Test(bvh, sphere_queries_equal_the_linear_loop)
 {
     rt_scene scene;
@@ -373,17 +409,17 @@ Test(bvh, sphere_queries_equal_the_linear_loop)
     for (int i = 0; i < 20000; i++) {
         rt_ray r = random_ray(&state);
         double best = INFINITY;
-        int nearest = -1;
+        int closest = -1;
         for (int s = 0; s < scene.sphere_count; s++) {
             double t;
             if (sphere_intersect(&scene.spheres[s], &r, 0.0, best, &t))
-                best = t, nearest = s;
+                best = t, closest = s;
         }
         hit h;
         bool got = scene_intersect(&g, &r, 0.0, INFINITY, &h);
-        cr_assert_eq(got, nearest >= 0, "ray %d", i);
+        cr_assert_eq(got, closest >= 0, "ray %d", i);
         if (got) {
-            cr_assert_eq(h.object, nearest);
+            cr_assert_eq(h.object, closest);
             cr_assert_eq(h.t, best);
         }
         double tmax = got ? best * (0.5 + uniform(&state)) : 30.0;

@@ -4,7 +4,7 @@
  * of the bounding box, fixed seed) and occlusion rays (the incoherent rays
  * as segments to their targets). Checks that both find the same hits and
  * prints Mrays/s single-threaded and on all threads, build times and bytes
- * per triangle. Usage: [EMBREE_ONLY=coherent|incoherent|occlusion]
+ * per triangle. Usage: [EMBREE_ONLY=coherent|incoherent|occlusion] [EMBREE_WIDTH=4|8]
  * bench_embree MESH... (make bench-embree). */
 #include <math.h>
 #include <pthread.h>
@@ -281,6 +281,8 @@ int main(int argc, char **argv)
         threads = 1;
     }
     threads = threads < 1 ? 1 : threads > 64 ? 64 : threads;
+    /* EMBREE_WIDTH=4 (or 8) picks our traversal width; by default the widest the CPU runs. */
+    int width = getenv("EMBREE_WIDTH") ? atoi(getenv("EMBREE_WIDTH")) : 0;
     for (int a = 1; a < argc; a++) {
         rt_scene scene;
         rt_scene_init(&scene);
@@ -297,16 +299,20 @@ int main(int argc, char **argv)
 
         scene_geometry g;
         double t1 = now();
-        scene_geometry_build(&g, &scene, 1);
+        scene_geometry_build_with(&g, &scene, &(geometry_options){1, width, false});
         double ours_build1 = now() - t1;
         scene_geometry_free(&g);
         t1 = now();
-        scene_geometry_build(&g, &scene, threads);
+        if (scene_geometry_build_with(&g, &scene, &(geometry_options){threads, width, false}) != RT_OK) {
+            fprintf(stderr, "bench_embree: cannot build %d-wide nodes here\n", width);
+            return 1;
+        }
         double ours_buildn = now() - t1;
-        /* The acceleration structure proper: quads (or binary nodes where
-         * they are kept) and the leaf-ordered triangles with their ids. */
+        /* The acceleration structure proper: wide nodes (or binary nodes
+         * where they are kept) and the leaf-ordered triangles with their ids. */
+        size_t wide_bytes = 32 * (size_t)g.triangle_width;
         size_t node_bytes = g.triangle_tree.nodes ? (size_t)g.triangle_tree.node_count * sizeof(bvh_node)
-                                                  : (size_t)g.triangle_quad_count * sizeof(bvh_quad);
+                                                  : (size_t)g.triangle_node_count * wide_bytes;
         size_t ours_bytes = node_bytes + triangles * (9 * sizeof(float) + sizeof(uint32_t));
 
         char config[32];
@@ -325,11 +331,11 @@ int main(int argc, char **argv)
         double embree_buildn = now() - t1;
         printf("  build      1 thread: ours %.3f s, Embree %.3f s | %d threads: ours %.3f s, Embree %.3f s\n",
                ours_build1, embree_build1, threads, ours_buildn, embree_buildn);
-        printf("  memory     ours %.1f bytes/triangle (%.1f in %u quads of %zu B, binary depth %d; 40 in"
+        printf("  memory     ours %.1f bytes/triangle (%.1f in %u %d-wide nodes of %zu B, binary depth %d; 40 in"
                " triangles), Embree %.1f bytes/triangle (all its allocations, its copy of the vertex and"
                " index buffers included)\n",
-               (double)ours_bytes / triangles, (double)node_bytes / triangles, g.triangle_quad_count,
-               sizeof(bvh_quad), g.triangle_tree.depth, (double)embree_bytes / triangles);
+               (double)ours_bytes / triangles, (double)node_bytes / triangles, g.triangle_node_count,
+               g.triangle_width, wide_bytes, g.triangle_tree.depth, (double)embree_bytes / triangles);
 
         rt_vec3 lo, hi;
         bounds(&scene, &lo, &hi);

@@ -109,30 +109,8 @@ int main(void)
         scene_geometry_free(&g);
         if (!had_tree) {
             /* Below the threshold: force the tree. */
-            scene_geometry_build(&g, &scene, 1);
-            bvh_box *boxes = malloc(sizeof *boxes * (size_t)n);
-            for (int i = 0; i < n; i++)
-                for (int a = 0; a < 3; a++) {
-                    const float *v = &g.tri_vertices[9 * i];
-                    boxes[i].lo[a] = fminf(v[a], fminf(v[3 + a], v[6 + a]));
-                    boxes[i].hi[a] = fmaxf(v[a], fmaxf(v[3 + a], v[6 + a]));
-                }
-            bvh_build(&g.triangle_tree, boxes, (uint32_t)n, 1);
-            float *sorted = malloc(sizeof(float) * 9 * (size_t)n);
-            for (int i = 0; i < n; i++)
-                for (int k = 0; k < 9; k++)
-                    sorted[9 * i + k] = g.tri_vertices[9 * g.triangle_tree.order[i] + k];
-            free(g.tri_vertices);
-            g.tri_vertices = sorted;
-            g.triangle_bvh = true;
-#ifdef __SSE2__
-            /* The four-wide form, as scene_geometry_build makes it. */
-            g.triangle_root = g.triangle_tree.nodes[0];
-            if (g.triangle_root.count == 0)
-                g.triangle_quads = bvh_quads_make(&g.triangle_tree, &g.triangle_quad_count);
-#endif
+            scene_geometry_build_with(&g, &scene, &(geometry_options){1, 0, true});
             tri_bvh = ns_per_ray(&g, rays);
-            free(boxes);
             scene_geometry_free(&g);
         }
         scene.sphere_count = sphere_count;

@@ -8,6 +8,7 @@
  * on the range it splits, so the tree is the same for any thread count. */
 #include <pthread.h>
 #include <stdatomic.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -389,14 +390,15 @@ static double node_area(const bvh_node *n)
     return dx * dy + dy * dz + dz * dx;
 }
 
-/* The up to four descendants a quad holds for binary inner node `i`: its
- * children, then repeatedly the largest inner one replaced by its own two. */
-static int quad_children(const bvh *b, uint32_t i, uint32_t kids[4])
+/* The up to `width` descendants a wide node holds for binary inner node
+ * `i`: its children, then repeatedly the largest inner one replaced by its
+ * own two. */
+static int wide_children(const bvh *b, uint32_t i, int width, uint32_t kids[8])
 {
     int n = 2;
     kids[0] = i + 1;
     kids[1] = b->nodes[i].index;
-    while (n < 4) {
+    while (n < width) {
         int widest = -1;
         double area = -1.0;
         for (int k = 0; k < n; k++)
@@ -411,45 +413,60 @@ static int quad_children(const bvh *b, uint32_t i, uint32_t kids[4])
     return n;
 }
 
-bvh_quad *bvh_quads_make(const bvh *b, uint32_t *count)
+/* A W-wide node is W·8 floats of bounds, then W indices, then W counts:
+ * bvh_quad and bvh_oct, written here through one layout. */
+_Static_assert(sizeof(bvh_quad) == 32 * 4 && offsetof(bvh_quad, index) == 4 * 6 * 4 &&
+                   offsetof(bvh_quad, count) == 4 * 7 * 4,
+               "bvh_quad layout");
+_Static_assert(sizeof(bvh_oct) == 32 * 8 && offsetof(bvh_oct, index) == 4 * 6 * 8 &&
+                   offsetof(bvh_oct, count) == 4 * 7 * 8,
+               "bvh_oct layout");
+
+void *bvh_wide_make(const bvh *b, int width, uint32_t *count)
 {
-    /* Depth-first: each quad's inner children get the next free quads. */
-    /* Cache-line aligned: a quad then spans exactly two lines. */
-    bvh_quad *quads = aligned_alloc(64, sizeof *quads * ((size_t)b->node_count / 2 + 2));
-    uint32_t *source = malloc(sizeof(uint32_t) * ((size_t)b->node_count / 2 + 2));
-    if (!quads || !source) {
-        free(quads);
+    /* Depth-first: each node's inner children get the next free nodes. A
+     * node has at least two children, so there are fewer wide nodes than
+     * binary inner ones, node_count / 2. */
+    size_t capacity = (size_t)b->node_count / 2 + 2, words = 8 * (size_t)width;
+    /* Cache-line aligned: a node then spans whole lines (its size, 32·W
+     * bytes, is a multiple of 64, as aligned_alloc wants). */
+    uint32_t *nodes = aligned_alloc(64, sizeof(uint32_t) * words * capacity);
+    uint32_t *source = malloc(sizeof(uint32_t) * capacity);
+    if (!nodes || !source) {
+        free(nodes);
         free(source);
         return NULL;
     }
     uint32_t made = 1, next = 0;
     source[0] = 0;
     while (next < made) {
-        bvh_quad *q = &quads[next];
-        uint32_t kids[4];
-        int n = quad_children(b, source[next++], kids);
-        for (int k = 0; k < 4; k++) {
+        uint32_t *node = &nodes[words * next];
+        float *bounds = (float *)node;
+        uint32_t *index = node + 6 * width, *counts = node + 7 * width;
+        uint32_t kids[8];
+        int n = wide_children(b, source[next++], width, kids);
+        for (int k = 0; k < width; k++) {
             for (int a = 0; a < 3; a++) {
-                q->bounds[a][0][k] = k < n ? b->nodes[kids[k]].bounds[0][a] : INFINITY;
-                q->bounds[a][1][k] = k < n ? b->nodes[kids[k]].bounds[1][a] : -INFINITY;
+                bounds[(2 * a) * width + k] = k < n ? b->nodes[kids[k]].bounds[0][a] : INFINITY;
+                bounds[(2 * a + 1) * width + k] = k < n ? b->nodes[kids[k]].bounds[1][a] : -INFINITY;
             }
-            q->index[k] = 0;
-            q->count[k] = 0;
+            index[k] = 0;
+            counts[k] = 0;
             if (k >= n)
                 continue;
             const bvh_node *c = &b->nodes[kids[k]];
             if (c->count) {
-                q->index[k] = c->index;
-                q->count[k] = c->count;
+                index[k] = c->index;
+                counts[k] = c->count;
             } else {
                 source[made] = kids[k];
-                q->index[k] = made++;
+                index[k] = made++;
             }
         }
     }
     free(source);
     *count = made;
-    return quads;
+    return nodes;
 }
 
 void bvh_free(bvh *b)

@@ -10,6 +10,7 @@
 #include "internal/sampling.h"
 #include "internal/scene.h"
 #include "internal/sphere.h"
+#include "internal/traverse.h"
 #include "internal/triangle.h"
 
 /* ------------------------------------------------------------ build */
@@ -74,8 +75,37 @@ static rt_status gather_triangles(scene_geometry *g, const rt_scene *scene)
     return RT_OK;
 }
 
-/* Puts the triangles in the tree's leaf order. */
-static rt_status build_triangle_tree(scene_geometry *g, int threads)
+bool geometry_width_available(int width)
+{
+    switch (width) {
+    case 2:
+        return true;
+#ifdef __SSE2__
+    case 4:
+        return true;
+#endif
+#if defined(__x86_64__) && defined(__GNUC__)
+    case 8:
+        return traverse8_compiled() && __builtin_cpu_supports("avx2");
+#endif
+    default:
+        return false;
+    }
+}
+
+/* The wide-node width of a build (0: the binary nodes): the one asked
+ * for, or the widest this CPU runs. */
+static int build_width(int asked)
+{
+    if (asked == 2)
+        return 0;
+    if (asked)
+        return asked;
+    return geometry_width_available(8) ? 8 : geometry_width_available(4) ? 4 : 0;
+}
+
+/* Puts the triangles in the tree's leaf order and makes its wide form. */
+static rt_status build_triangle_tree(scene_geometry *g, int threads, int width)
 {
     uint32_t n = g->triangle_count;
     bvh_box *boxes = malloc(sizeof *boxes * n);
@@ -98,16 +128,15 @@ static rt_status build_triangle_tree(scene_geometry *g, int threads)
     free(g->tri_vertices);
     g->tri_vertices = sorted;
     g->triangle_bvh = true;
-#ifdef __SSE2__
-    /* The quads replace the binary nodes, all but the root's box. */
+    /* The wide nodes replace the binary ones, all but the root's box. */
     g->triangle_root = g->triangle_tree.nodes[0];
-    if (g->triangle_root.count == 0) {
-        if (!(g->triangle_quads = bvh_quads_make(&g->triangle_tree, &g->triangle_quad_count)))
+    if (width && g->triangle_root.count == 0) {
+        if (!(g->triangle_nodes = bvh_wide_make(&g->triangle_tree, width, &g->triangle_node_count)))
             return RT_ERR_NOMEM;
+        g->triangle_width = width;
         free(g->triangle_tree.nodes);
         g->triangle_tree.nodes = NULL;
     }
-#endif
     return RT_OK;
 }
 
@@ -126,7 +155,16 @@ static rt_status build_sphere_tree(scene_geometry *g, int threads)
 
 rt_status scene_geometry_build(scene_geometry *g, const rt_scene *scene, int threads)
 {
+    return scene_geometry_build_with(g, scene, &(geometry_options){threads, 0, false});
+}
+
+rt_status scene_geometry_build_with(scene_geometry *g, const rt_scene *scene, const geometry_options *o)
+{
     memset(g, 0, sizeof *g);
+    int threads = o->threads < 1 ? 1 : o->threads;
+    if (o->width && !geometry_width_available(o->width))
+        return RT_ERR_INVALID;
+    int width = build_width(o->width);
     g->scene = scene;
     g->spheres = scene->spheres;
     g->sphere_count = scene->sphere_count;
@@ -136,10 +174,11 @@ rt_status scene_geometry_build(scene_geometry *g, const rt_scene *scene, int thr
     for (int i = 0; status == RT_OK && i < scene->plane_count; i++)
         plane_prim_init(&g->planes[i], &scene->planes[i]);
     double start = seconds_now();
-    if (status == RT_OK && g->triangle_count >= TRIANGLE_BVH_THRESHOLD)
-        status = build_triangle_tree(g, threads < 1 ? 1 : threads);
+    bool tree = g->triangle_count >= TRIANGLE_BVH_THRESHOLD || (o->force_triangle_tree && g->triangle_count);
+    if (status == RT_OK && tree)
+        status = build_triangle_tree(g, threads, width);
     if (status == RT_OK && g->sphere_count >= SPHERE_BVH_THRESHOLD)
-        status = build_sphere_tree(g, threads < 1 ? 1 : threads);
+        status = build_sphere_tree(g, threads);
     g->build_seconds = seconds_now() - start;
     if (status != RT_OK)
         scene_geometry_free(g);
@@ -152,7 +191,7 @@ void scene_geometry_free(scene_geometry *g)
     free(g->tri_vertices);
     free(g->tri_ids);
     free(g->mesh_first);
-    free(g->triangle_quads);
+    free(g->triangle_nodes);
     bvh_free(&g->triangle_tree);
     bvh_free(&g->sphere_tree);
     memset(g, 0, sizeof *g);
@@ -173,14 +212,6 @@ static inline double next_up(double x)
     return x;
 }
 
-/* The nearest candidate found so far, of any kind. */
-typedef struct nearest {
-    double t;
-    int kind;
-    uint32_t index; /* sphere, plane, or triangle slot */
-    tri_hit tri;
-} nearest;
-
 typedef struct stack_entry {
     uint32_t node;
     double entry;
@@ -188,254 +219,30 @@ typedef struct stack_entry {
 
 static void triangles_linear(const scene_geometry *g, const tri_ray *tr, double tmin, nearest *best)
 {
-    for (uint32_t i = 0; i < g->triangle_count; i++) {
-        const float *v = &g->tri_vertices[9 * (size_t)i];
-        tri_hit h;
-        if (triangle_intersect(tr, v, v + 3, v + 6, best->t, &h) && h.t > tmin) {
-            best->t = h.t;
-            best->kind = HIT_TRIANGLE;
-            best->index = i;
-            best->tri = h;
-        }
-    }
+    leaf_nearest(g, tr, 0, g->triangle_count, tmin, best);
 }
-
-static inline void leaf_try(const scene_geometry *g, const tri_ray *tr, uint32_t i, double tmin,
-                            nearest *best)
-{
-    const float *v = &g->tri_vertices[9 * (size_t)i];
-    tri_hit h;
-    if (triangle_intersect(tr, v, v + 3, v + 6, best->t, &h) && h.t > tmin) {
-        best->t = h.t;
-        best->kind = HIT_TRIANGLE;
-        best->index = i;
-        best->tri = h;
-    }
-}
-
-/* Triangles in slot order, as the linear loop takes them; under SSE2 a
- * pair's edge test filters the full tests (same decisions, see
- * triangle_pair_edges). */
-static inline void leaf_nearest(const scene_geometry *g, const tri_ray *tr, uint32_t first,
-                                uint32_t count, double tmin, nearest *best)
-{
-    uint32_t i = first, end = first + count;
-#ifdef __SSE2__
-    for (; i + 1 < end; i += 2) {
-        const float *v = &g->tri_vertices[9 * (size_t)i];
-        int pass = triangle_pair_edges(tr, v, v + 9);
-        if (pass & 1)
-            leaf_try(g, tr, i, tmin, best);
-        if (pass & 2)
-            leaf_try(g, tr, i + 1, tmin, best);
-    }
-#endif
-    for (; i < end; i++)
-        leaf_try(g, tr, i, tmin, best);
-}
-
-static inline bool leaf_hits(const scene_geometry *g, const tri_ray *tr, uint32_t i, double tmax)
-{
-    const float *v = &g->tri_vertices[9 * (size_t)i];
-    tri_hit h;
-    return triangle_intersect(tr, v, v + 3, v + 6, tmax, &h);
-}
-
-static inline bool leaf_occluded(const scene_geometry *g, const tri_ray *tr, uint32_t first,
-                                 uint32_t count, double tmax)
-{
-    uint32_t i = first, end = first + count;
-#ifdef __SSE2__
-    for (; i + 1 < end; i += 2) {
-        const float *v = &g->tri_vertices[9 * (size_t)i];
-        int pass = triangle_pair_edges(tr, v, v + 9);
-        if (((pass & 1) && leaf_hits(g, tr, i, tmax)) || ((pass & 2) && leaf_hits(g, tr, i + 1, tmax)))
-            return true;
-    }
-#endif
-    for (; i < end; i++)
-        if (leaf_hits(g, tr, i, tmax))
-            return true;
-    return false;
-}
-
-#ifdef __SSE2__
-/* Every cache line of leaf slots [first, first + count). */
-static inline void prefetch_triangles(const scene_geometry *g, uint32_t first, uint32_t count)
-{
-    const char *begin = (const char *)&g->tri_vertices[9 * (size_t)first];
-    const char *end = (const char *)&g->tri_vertices[9 * ((size_t)first + count)] - 1;
-    for (uintptr_t line = (uintptr_t)begin & ~(uintptr_t)63; line <= (uintptr_t)end; line += 64)
-        _mm_prefetch((const char *)line, _MM_HINT_T0);
-}
-
-typedef struct quad_entry {
-    uint32_t quad;
-    float entry;
-} quad_entry;
-
-/* Bit k set when child k of the quad is an inner node (count 0). */
-static inline int quad_inner_mask(const bvh_quad *q)
-{
-    __m128i count = _mm_load_si128((const __m128i *)q->count);
-    return _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(count, _mm_setzero_si128())));
-}
-
-/* The quad traversal: four children tested at once; a hit leaf is
- * intersected at once (it may shorten the ray before its siblings are
- * entered), inner children are visited nearest first, and a node popped
- * behind the nearest hit so far is skipped. Entry distances are the quad
- * test's float lower bounds, compared with quad_limit(best->t). Of inner
- * children at the same entry distance the last is visited first; one hit
- * inner child (the common case) is entered without sorting. */
-static void quads_nearest(const scene_geometry *g, const rt_ray *r, double tmin, nearest *best)
-{
-    const bvh_quad *quads = g->triangle_quads;
-    quad_ray qr = quad_ray_make(r);
-    tri_ray tr; /* made at the first leaf: many rays reach none */
-    bool have_tr = false;
-    /* Rounded to nearest: within 2⁻²⁴ relative, which QUAD_WIDEN covers. */
-    const float tmin_f = (float)tmin;
-    float tmax_f = (float)best->t, limit = quad_limit(best->t);
-    quad_entry stack[3 * BVH_STACK];
-    int top = 0;
-    uint32_t quad = 0;
-    for (;;) {
-        const bvh_quad *q = &quads[quad];
-        float t[4];
-        int mask = bvh_quad_hit(q, &qr, tmin_f, tmax_f, t);
-        int inner_mask = quad_inner_mask(q);
-        int inner = mask & inner_mask, leaf_mask = mask & ~inner_mask;
-        if (leaf_mask) {
-            /* The leaves' triangles are fetched while they are sorted;
-             * they are then intersected nearest first. */
-            quad_entry leaves[4];
-            int leaf_count = 0;
-            for (; leaf_mask; leaf_mask &= leaf_mask - 1) {
-                int k = __builtin_ctz((unsigned)leaf_mask);
-                prefetch_triangles(g, q->index[k], q->count[k]);
-                int at = leaf_count++;
-                while (at > 0 && leaves[at - 1].entry > t[k]) {
-                    leaves[at] = leaves[at - 1];
-                    at--;
-                }
-                leaves[at] = (quad_entry){(uint32_t)k, t[k]};
-            }
-            if (!have_tr) {
-                tr = tri_ray_make(r);
-                have_tr = true;
-            }
-            for (int l = 0; l < leaf_count; l++) {
-                uint32_t k = leaves[l].quad;
-                if (leaves[l].entry <= quad_limit(best->t))
-                    leaf_nearest(g, &tr, q->index[k], q->count[k], tmin, best);
-            }
-            tmax_f = (float)best->t;
-            limit = quad_limit(best->t);
-        }
-        if (inner && !(inner & (inner - 1))) {
-            int k = __builtin_ctz((unsigned)inner);
-            if (t[k] <= limit) {
-                quad = q->index[k];
-                continue;
-            }
-        } else if (inner) {
-            /* Insertion by entry distance, farthest first; the nearest is
-             * entered, the others pushed. */
-            quad_entry sorted[4];
-            int n = 0;
-            for (; inner; inner &= inner - 1) {
-                int k = __builtin_ctz((unsigned)inner);
-                int at = n++;
-                while (at > 0 && sorted[at - 1].entry < t[k]) {
-                    sorted[at] = sorted[at - 1];
-                    at--;
-                }
-                sorted[at] = (quad_entry){q->index[k], t[k]};
-            }
-            /* The pushed children are fetched (both cache lines) while the
-             * nearest one's subtree is traversed; that one is loaded at once. */
-            for (int k = 0; k + 1 < n; k++)
-                if (sorted[k].entry <= limit) {
-                    const char *child = (const char *)&quads[sorted[k].quad];
-                    _mm_prefetch(child, _MM_HINT_T0);
-                    _mm_prefetch(child + 64, _MM_HINT_T0);
-                    stack[top++] = sorted[k];
-                }
-            if (sorted[n - 1].entry <= limit) {
-                quad = sorted[n - 1].quad;
-                continue;
-            }
-        }
-        do {
-            if (top == 0)
-                return;
-            top--;
-        } while (stack[top].entry > limit);
-        quad = stack[top].quad;
-    }
-}
-
-static bool quads_occluded(const scene_geometry *g, const rt_ray *r, double tmax)
-{
-    const bvh_quad *quads = g->triangle_quads;
-    quad_ray qr = quad_ray_make(r);
-    tri_ray tr;
-    bool have_tr = false;
-    const float tmax_f = (float)tmax;
-    uint32_t stack[3 * BVH_STACK];
-    int top = 0;
-    uint32_t quad = 0;
-    for (;;) {
-        const bvh_quad *q = &quads[quad];
-        float t[4];
-        int mask = bvh_quad_hit(q, &qr, 0.0f, tmax_f, t);
-        int inner_mask = quad_inner_mask(q);
-        int leaves = mask & ~inner_mask;
-        for (int m = leaves; m; m &= m - 1) {
-            int k = __builtin_ctz((unsigned)m);
-            prefetch_triangles(g, q->index[k], q->count[k]);
-        }
-        /* Pushed in child order, the last visited next; both cache lines
-         * of each are fetched while the leaves are tested. */
-        for (int m = mask & inner_mask; m; m &= m - 1) {
-            uint32_t child = q->index[__builtin_ctz((unsigned)m)];
-            _mm_prefetch((const char *)&quads[child], _MM_HINT_T0);
-            _mm_prefetch((const char *)&quads[child] + 64, _MM_HINT_T0);
-            stack[top++] = child;
-        }
-        if (leaves && !have_tr) {
-            tr = tri_ray_make(r);
-            have_tr = true;
-        }
-        for (; leaves; leaves &= leaves - 1) {
-            int k = __builtin_ctz((unsigned)leaves);
-            if (leaf_occluded(g, &tr, q->index[k], q->count[k], tmax))
-                return true;
-        }
-        if (top == 0)
-            return false;
-        quad = stack[--top];
-    }
-}
-#endif
 
 /* Front to back: of two children the nearer entry is visited first, and a
  * node popped behind the nearest hit so far is skipped. */
 static void triangles_nearest(const scene_geometry *g, const rt_ray *r, double tmin, nearest *best)
 {
+    if (!g->triangle_bvh) {
+        tri_ray tr = tri_ray_make(r);
+        triangles_linear(g, &tr, tmin, best);
+        return;
+    }
+    /* No test of the root's own box: the root node's boxes cost the same. */
+    if (g->triangle_width == 8) {
+        traverse8_nearest(g, r, tmin, best);
+        return;
+    }
 #ifdef __SSE2__
-    /* No test of the root's own box: the root quad's four boxes cost the same. */
-    if (g->triangle_bvh && g->triangle_quads) {
-        quads_nearest(g, r, tmin, best);
+    if (g->triangle_width == 4) {
+        traverse4_nearest(g, r, tmin, best);
         return;
     }
 #endif
     tri_ray tr = tri_ray_make(r);
-    if (!g->triangle_bvh) {
-        triangles_linear(g, &tr, tmin, best);
-        return;
-    }
     const bvh_node *nodes = g->triangle_tree.nodes;
     bvh_ray br = bvh_ray_make(r);
     stack_entry stack[BVH_STACK];
@@ -447,16 +254,7 @@ static void triangles_nearest(const scene_geometry *g, const rt_ray *r, double t
     for (;;) {
         const bvh_node *n = &nodes[node];
         if (n->count > 0) {
-            for (uint32_t i = n->index; i < n->index + n->count; i++) {
-                const float *v = &g->tri_vertices[9 * (size_t)i];
-                tri_hit h;
-                if (triangle_intersect(&tr, v, v + 3, v + 6, best->t, &h) && h.t > tmin) {
-                    best->t = h.t;
-                    best->kind = HIT_TRIANGLE;
-                    best->index = i;
-                    best->tri = h;
-                }
-            }
+            leaf_nearest(g, &tr, n->index, n->count, tmin, best);
         } else {
             uint32_t a = node + 1, b = n->index;
             double ta, tb;
@@ -488,20 +286,17 @@ static void triangles_nearest(const scene_geometry *g, const rt_ray *r, double t
 
 static bool triangles_occluded(const scene_geometry *g, const rt_ray *r, double tmax)
 {
+    if (!g->triangle_bvh) {
+        tri_ray tr = tri_ray_make(r);
+        return leaf_occluded(g, &tr, 0, g->triangle_count, tmax);
+    }
+    if (g->triangle_width == 8)
+        return traverse8_occluded(g, r, tmax);
 #ifdef __SSE2__
-    if (g->triangle_bvh && g->triangle_quads)
-        return quads_occluded(g, r, tmax);
+    if (g->triangle_width == 4)
+        return traverse4_occluded(g, r, tmax);
 #endif
     tri_ray tr = tri_ray_make(r);
-    tri_hit h;
-    if (!g->triangle_bvh) {
-        for (uint32_t i = 0; i < g->triangle_count; i++) {
-            const float *v = &g->tri_vertices[9 * (size_t)i];
-            if (triangle_intersect(&tr, v, v + 3, v + 6, tmax, &h))
-                return true;
-        }
-        return false;
-    }
     bvh_ray br = bvh_ray_make(r);
     const bvh_node *nodes = g->triangle_tree.nodes;
     uint32_t stack[BVH_STACK];
@@ -513,11 +308,8 @@ static bool triangles_occluded(const scene_geometry *g, const rt_ray *r, double 
         if (!bvh_box_hit(n->bounds, &br, 0.0, tmax, &entry))
             continue;
         if (n->count > 0) {
-            for (uint32_t i = n->index; i < n->index + n->count; i++) {
-                const float *v = &g->tri_vertices[9 * (size_t)i];
-                if (triangle_intersect(&tr, v, v + 3, v + 6, tmax, &h))
-                    return true;
-            }
+            if (leaf_occluded(g, &tr, n->index, n->count, tmax))
+                return true;
         } else {
             stack[top++] = n->index;
             stack[top++] = (uint32_t)(n - nodes) + 1;

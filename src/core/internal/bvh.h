@@ -38,22 +38,30 @@ typedef struct bvh {
 #define BVH_SAH_DEPTH 64
 #define BVH_STACK (BVH_SAH_DEPTH + 40)
 
-/* The traversal form of the tree, four-wide: each node holds the boxes of
- * up to four children (bounds[axis][low/high][child]; an empty slot has an
- * inverted box that no ray enters), tested at once by one single-precision
- * SSE slab test per plane (bvh_quad_hit). A child is an inner node (count
- * 0: `index` is its quad) or a leaf of `count` primitives from
- * order[index]. Collapsing the binary tree this way halves the steps of a
- * traversal. 128 bytes, two cache lines, 64-byte aligned. */
+/* The traversal forms of the tree, four- and eight-wide: each node holds
+ * the boxes of up to W children (bounds[axis][low/high][child]; an empty
+ * slot has an inverted box that no ray enters), tested at once by one
+ * single-precision SIMD slab test per plane (bvh_quad_hit with SSE,
+ * bvh_oct_hit with AVX2). A child is an inner node (count 0: `index` is
+ * its node) or a leaf of `count` primitives from order[index]. Collapsing
+ * the binary tree this way halves (W = 4) or thirds (W = 8) the steps of a
+ * traversal. 32·W bytes: two or four cache lines, 64-byte aligned. */
 typedef struct bvh_quad {
     float bounds[3][2][4];
     uint32_t index[4];
     uint32_t count[4];
 } bvh_quad;
 
-/* The quads of a tree with at least one inner node, the root's first; NULL
- * when out of memory. *count receives their number. */
-bvh_quad *bvh_quads_make(const bvh *b, uint32_t *count);
+typedef struct bvh_oct {
+    float bounds[3][2][8];
+    uint32_t index[8];
+    uint32_t count[8];
+} bvh_oct;
+
+/* The W-wide nodes (W = 4 or 8) of a tree with at least one inner node,
+ * the root's first, as an array of bvh_quad or bvh_oct; NULL when out of
+ * memory. *count receives their number. Released with free(). */
+void *bvh_wide_make(const bvh *b, int width, uint32_t *count);
 
 /* Builds over `count` ≥ 1 boxes with `threads` ≥ 1 workers. */
 rt_status bvh_build(bvh *b, const bvh_box *boxes, uint32_t count, int threads);
@@ -158,14 +166,22 @@ static inline __m128d quad_axis_culls(__m128d o, __m128d d)
                                            _mm_cmple_pd(abs_d, big))));
 }
 
+/* The per-axis values of the wide box tests, one SSE lane per axis: the
+ * origin rounded toward the entry planes (near) and away from them (far),
+ * the reciprocal direction, and in bit a of *signs whether axis a is
+ * entered by its high plane. */
 #if defined(__GNUC__)
 __attribute__((always_inline))
 #endif
-static inline quad_ray quad_ray_make(const rt_ray *r)
+static inline void wide_ray_setup(const rt_ray *r, __m128 *near_out, __m128 *far_out, __m128 *inv_out,
+                                  int *signs)
 {
-    const __m128d o_xy = _mm_set_pd(r->origin.y, r->origin.x), o_z = _mm_set_sd(r->origin.z);
+    /* z in both lanes, so the unused fourth lane is z too: zeroing the
+     * upper lane (_mm_set_sd) compiles under AVX to a register vmovq form
+     * that Valgrind 3.19 cannot decode. */
+    const __m128d o_xy = _mm_set_pd(r->origin.y, r->origin.x), o_z = _mm_set1_pd(r->origin.z);
     const __m128d d_xy = _mm_set_pd(r->direction.y, r->direction.x);
-    const __m128d d_z = _mm_set_sd(r->direction.z);
+    const __m128d d_z = _mm_set1_pd(r->direction.z);
     const __m128 f = quad_float3(o_xy, o_z), d = quad_float3(d_xy, d_z);
     const __m128 abs_f = _mm_andnot_ps(_mm_set1_ps(-0.0f), f);
     const __m128 pad = _mm_add_ps(_mm_mul_ps(abs_f, _mm_set1_ps(0x1p-23f)), _mm_set1_ps(0x1p-126f));
@@ -189,43 +205,74 @@ static inline quad_ray quad_ray_make(const rt_ray *r)
     }
     /* The entry plane's distance is made smaller by moving the origin away
      * from the ray's direction, the exit plane's larger. */
-    const __m128 near = quad_select(negative, below, above);
-    const __m128 far = quad_select(negative, above, below);
-    const int signs = _mm_movemask_ps(negative);
+    *near_out = quad_select(negative, below, above);
+    *far_out = quad_select(negative, above, below);
+    *inv_out = inv;
+    *signs = _mm_movemask_ps(negative);
+}
+
+/* Byte offsets in a W-wide node's bounds of each axis's entry and exit
+ * planes: bounds[a][0] is 8·W·a bytes in, bounds[a][1] 4·W more. */
+static inline void wide_plane_offsets(int signs, int width, intptr_t near[3], intptr_t far[3])
+{
+    /* Written out: GCC keeps the loop of three. */
+    near[0] = (signs & 1) * 4 * width;
+    near[1] = 8 * width + ((signs >> 1) & 1) * 4 * width;
+    near[2] = 16 * width + ((signs >> 2) & 1) * 4 * width;
+    far[0] = near[0] ^ (4 * width);
+    far[1] = near[1] ^ (4 * width);
+    far[2] = near[2] ^ (4 * width);
+}
+
+/* Fills a wide ray (quad_ray, or traverse8.c's eight-wide one) from
+ * wide_ray_setup's lanes; splat(v, a) broadcasts lane a of v to a register
+ * of the width. Written out: GCC keeps a loop of three in memory. */
+#define WIDE_RAY_FILL(w, splat, near, far, inv)                                                    \
+    do {                                                                                           \
+        (w).org_near[0] = splat(near, 0);                                                          \
+        (w).org_near[1] = splat(near, 1);                                                          \
+        (w).org_near[2] = splat(near, 2);                                                          \
+        (w).org_far[0] = splat(far, 0);                                                            \
+        (w).org_far[1] = splat(far, 1);                                                            \
+        (w).org_far[2] = splat(far, 2);                                                            \
+        (w).inv[0] = splat(inv, 0);                                                                \
+        (w).inv[1] = splat(inv, 1);                                                                \
+        (w).inv[2] = splat(inv, 2);                                                                \
+    } while (0)
+
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline quad_ray quad_ray_make(const rt_ray *r)
+{
+    __m128 near, far, inv;
+    int signs;
+    wide_ray_setup(r, &near, &far, &inv, &signs);
     quad_ray q;
-    q.org_near[0] = QUAD_SPLAT(near, 0);
-    q.org_near[1] = QUAD_SPLAT(near, 1);
-    q.org_near[2] = QUAD_SPLAT(near, 2);
-    q.org_far[0] = QUAD_SPLAT(far, 0);
-    q.org_far[1] = QUAD_SPLAT(far, 1);
-    q.org_far[2] = QUAD_SPLAT(far, 2);
-    q.inv[0] = QUAD_SPLAT(inv, 0);
-    q.inv[1] = QUAD_SPLAT(inv, 1);
-    q.inv[2] = QUAD_SPLAT(inv, 2);
-    /* bounds[a][0] is 32 a bytes in, bounds[a][1] 16 more. */
-    q.near[0] = (signs & 1) << 4;
-    q.near[1] = 32 + ((signs & 2) << 3);
-    q.near[2] = 64 + ((signs & 4) << 2);
-    for (int a = 0; a < 3; a++)
-        q.far[a] = q.near[a] ^ 16;
+    WIDE_RAY_FILL(q, QUAD_SPLAT, near, far, inv);
+    wide_plane_offsets(signs, 4, q.near, q.far);
     return q;
 }
-#undef QUAD_SPLAT
+
+/* One axis of a wide box test over the bounds at byte pointer b, for
+ * `vec` __m128 with `op` _mm (four children) or __m256 with _mm256
+ * (eight): the entry and exit distances of every child, folded into the
+ * running lo and hi. max and min return their second operand when the
+ * first is NaN (SSE and AVX alike), which ignores NaN slabs as the scalar
+ * test does. */
+#define WIDE_SLAB(vec, op, a)                                                                      \
+    do {                                                                                           \
+        vec near = op##_load_ps((const float *)(b + r->near[a]));                                  \
+        vec far = op##_load_ps((const float *)(b + r->far[a]));                                    \
+        vec t0 = op##_mul_ps(op##_sub_ps(near, r->org_near[a]), r->inv[a]);                        \
+        vec t1 = op##_mul_ps(op##_sub_ps(far, r->org_far[a]), r->inv[a]);                          \
+        lo = op##_max_ps(t0, lo);                                                                  \
+        hi = op##_min_ps(t1, hi);                                                                  \
+    } while (0)
 
 /* bvh_box_hit for four children at once: bit k of the result is set when
  * child k may overlap [tmin, tmax], entry[k] a lower bound (within γ) of
- * its entry distance. maxps and minps return their second operand when the
- * first is NaN, which ignores NaN slabs as the scalar test does. */
-#define QUAD_SLAB(a)                                                                               \
-    do {                                                                                           \
-        __m128 near = _mm_load_ps((const float *)(b + r->near[a]));                                \
-        __m128 far = _mm_load_ps((const float *)(b + r->far[a]));                                  \
-        __m128 t0 = _mm_mul_ps(_mm_sub_ps(near, r->org_near[a]), r->inv[a]);                       \
-        __m128 t1 = _mm_mul_ps(_mm_sub_ps(far, r->org_far[a]), r->inv[a]);                         \
-        lo = _mm_max_ps(t0, lo);                                                                   \
-        hi = _mm_min_ps(t1, hi);                                                                   \
-    } while (0)
-
+ * its entry distance. */
 #if defined(__GNUC__)
 __attribute__((always_inline))
 #endif
@@ -235,14 +282,13 @@ static inline int bvh_quad_hit(const bvh_quad *q, const quad_ray *r, float tmin,
     const char *b = (const char *)q->bounds;
     __m128 lo = _mm_set1_ps(tmin), hi = _mm_set1_ps(tmax);
     /* Unrolled by hand: GCC's -O2 keeps the loop and reloads the offsets. */
-    QUAD_SLAB(0);
-    QUAD_SLAB(1);
-    QUAD_SLAB(2);
+    WIDE_SLAB(__m128, _mm, 0);
+    WIDE_SLAB(__m128, _mm, 1);
+    WIDE_SLAB(__m128, _mm, 2);
     hi = _mm_mul_ps(hi, _mm_set1_ps(QUAD_WIDEN));
     _mm_storeu_ps(entry, lo);
     return _mm_movemask_ps(_mm_cmple_ps(lo, hi));
 }
-#undef QUAD_SLAB
 
 /* The float bound a traversal compares entry distances with: an entry
  * beyond it is beyond tmax. */

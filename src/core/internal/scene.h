@@ -29,10 +29,12 @@ typedef struct scene_geometry {
     uint32_t triangle_count;
     bool triangle_bvh;
     bvh triangle_tree;
-    /* SSE2 builds traverse the tree's four-wide form; the binary nodes are
-     * then freed but for the root's box. */
-    bvh_quad *triangle_quads;
-    uint32_t triangle_quad_count;
+    /* SSE2 builds traverse the tree's four-wide form (bvh_quad), or its
+     * eight-wide one (bvh_oct) where the CPU has AVX2; the binary nodes are
+     * then freed but for the root's box. triangle_width is 0 without them. */
+    void *triangle_nodes;
+    uint32_t triangle_node_count;
+    int triangle_width;
     bvh_node triangle_root;
     uint32_t *mesh_first; /* triangle index of each mesh's first triangle */
     double build_seconds; /* BVH construction, wall time */
@@ -40,6 +42,18 @@ typedef struct scene_geometry {
 
 /* threads ≥ 1 build the BVHs (the result does not depend on it). */
 rt_status scene_geometry_build(scene_geometry *g, const rt_scene *scene, int threads);
+
+/* scene_geometry_build with its choices made by the caller: the tests run
+ * both traversal widths, and the threshold benchmark times the tree below
+ * the count where the build would take it. */
+typedef struct geometry_options {
+    int threads;
+    int width; /* 4 or 8 wide nodes, 2 the binary ones; 0: the widest available */
+    bool force_triangle_tree;
+} geometry_options;
+rt_status scene_geometry_build_with(scene_geometry *g, const rt_scene *scene, const geometry_options *o);
+/* Whether this build and this CPU traverse `width`-wide nodes. */
+bool geometry_width_available(int width);
 void scene_geometry_free(scene_geometry *g);
 
 /* Nearest hit in (tmin, tmax), tmin ≥ 0 (lecture 1: "the intersection
