@@ -44,34 +44,54 @@ static bvh_box triangle_box(const float *v)
     return b;
 }
 
+/* Room for `count` triangle slots and TRIANGLE_PAD zeroed ones after
+ * them: the four-triangle edge filter reads up to three slots past a leaf
+ * (internal/triangle.h), also past the last one. */
+static float *triangle_slots(size_t count)
+{
+    float *slots = malloc(sizeof(float) * TRIANGLE_STRIDE * (count + TRIANGLE_PAD));
+    if (slots)
+        memset(&slots[TRIANGLE_STRIDE * count], 0, sizeof(float) * TRIANGLE_STRIDE * TRIANGLE_PAD);
+    return slots;
+}
+
+static void slot_set(float *slots, size_t slot, const float vertices[9], uint32_t triangle)
+{
+    memcpy(&slots[TRIANGLE_STRIDE * slot], vertices, 9 * sizeof(float));
+    memcpy(&slots[TRIANGLE_STRIDE * slot + 9], &triangle, sizeof triangle);
+}
+
 /* Gathers every triangle's vertices in scene order. */
 static rt_status gather_triangles(scene_geometry *g, const rt_scene *scene)
 {
     size_t total = rt_scene_triangle_total(scene);
     g->triangle_count = (uint32_t)total;
-    g->tri_vertices = malloc(sizeof(float) * 9 * (total + 1));
-    g->tri_ids = malloc(sizeof(uint32_t) * (total + 1));
+    g->tri_slots = triangle_slots(total);
     g->mesh_first = malloc(sizeof(uint32_t) * ((size_t)scene->mesh_count + 1));
-    if (!g->tri_vertices || !g->tri_ids || !g->mesh_first)
+    if (!g->tri_slots || !g->mesh_first)
         return RT_ERR_NOMEM;
     size_t at = 0;
-    for (int i = 0; i < scene->triangle_count; i++, at++)
+    for (int i = 0; i < scene->triangle_count; i++, at++) {
+        float v[9];
         for (int k = 0; k < 3; k++) {
             const rt_vec3 p = scene->triangles[i].vertex[k];
-            g->tri_vertices[9 * at + 3 * k + 0] = (float)p.x;
-            g->tri_vertices[9 * at + 3 * k + 1] = (float)p.y;
-            g->tri_vertices[9 * at + 3 * k + 2] = (float)p.z;
+            v[3 * k + 0] = (float)p.x;
+            v[3 * k + 1] = (float)p.y;
+            v[3 * k + 2] = (float)p.z;
         }
+        slot_set(g->tri_slots, at, v, (uint32_t)at);
+    }
     for (int m = 0; m < scene->mesh_count; m++) {
         const rt_mesh *mesh = &scene->meshes[m];
         g->mesh_first[m] = (uint32_t)at;
-        for (int i = 0; i < mesh->triangle_count; i++, at++)
+        for (int i = 0; i < mesh->triangle_count; i++, at++) {
+            float v[9];
             for (int k = 0; k < 3; k++)
-                memcpy(&g->tri_vertices[9 * at + 3 * k],
-                       &mesh->positions[3 * (size_t)mesh->indices[3 * (size_t)i + k]], 3 * sizeof(float));
+                memcpy(&v[3 * k], &mesh->positions[3 * (size_t)mesh->indices[3 * (size_t)i + k]],
+                       3 * sizeof(float));
+            slot_set(g->tri_slots, at, v, (uint32_t)at);
+        }
     }
-    for (size_t i = 0; i < total; i++)
-        g->tri_ids[i] = (uint32_t)i;
     return RT_OK;
 }
 
@@ -112,21 +132,20 @@ static rt_status build_triangle_tree(scene_geometry *g, int threads, int width)
     if (!boxes)
         return RT_ERR_NOMEM;
     for (uint32_t i = 0; i < n; i++)
-        boxes[i] = triangle_box(&g->tri_vertices[9 * (size_t)i]);
+        boxes[i] = triangle_box(slot_vertices(g, i));
     rt_status status = bvh_build(&g->triangle_tree, boxes, n, threads);
     free(boxes);
     if (status != RT_OK)
         return status;
-    float *sorted = malloc(sizeof(float) * 9 * ((size_t)n + 1));
+    float *sorted = triangle_slots(n);
     if (!sorted)
         return RT_ERR_NOMEM;
     for (uint32_t i = 0; i < n; i++) {
         uint32_t p = g->triangle_tree.order[i];
-        memcpy(&sorted[9 * (size_t)i], &g->tri_vertices[9 * (size_t)p], 9 * sizeof(float));
-        g->tri_ids[i] = p;
+        memcpy(&sorted[TRIANGLE_STRIDE * (size_t)i], slot_vertices(g, p), TRIANGLE_STRIDE * sizeof(float));
     }
-    free(g->tri_vertices);
-    g->tri_vertices = sorted;
+    free(g->tri_slots);
+    g->tri_slots = sorted;
     g->triangle_bvh = true;
     /* The wide nodes replace the binary ones, all but the root's box. */
     g->triangle_root = g->triangle_tree.nodes[0];
@@ -188,8 +207,7 @@ rt_status scene_geometry_build_with(scene_geometry *g, const rt_scene *scene, co
 void scene_geometry_free(scene_geometry *g)
 {
     free(g->planes);
-    free(g->tri_vertices);
-    free(g->tri_ids);
+    free(g->tri_slots);
     free(g->mesh_first);
     free(g->triangle_nodes);
     bvh_free(&g->triangle_tree);

@@ -62,7 +62,7 @@ static void mesh_attributes(const scene_geometry *g, uint32_t id, const tri_hit 
 
 void triangle_fill_hit(const scene_geometry *g, uint32_t slot, const tri_hit *th, hit *out)
 {
-    const float *v = &g->tri_vertices[9 * (size_t)slot];
+    const float *v = slot_vertices(g, slot);
     rt_vec3 p0 = float3(v), p1 = float3(v + 3), p2 = float3(v + 6);
     out->t = th->t;
     out->point = interpolate(p0, p1, p2, th);
@@ -72,6 +72,7 @@ void triangle_fill_hit(const scene_geometry *g, uint32_t slot, const tri_hit *th
     out->u = out->v = 0.0;
     out->object = -1;
     out->kind = HIT_TRIANGLE;
-    out->primitive = (int)g->tri_ids[slot];
-    mesh_attributes(g, g->tri_ids[slot], th, out);
+    uint32_t id = slot_triangle(g, slot);
+    out->primitive = (int)id;
+    mesh_attributes(g, id, th, out);
 }

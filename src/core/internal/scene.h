@@ -6,13 +6,17 @@
 
 #include <stdbool.h>
 
+#include <string.h>
+
 #include "bvh.h"
 #include "plane.h"
+#include "triangle.h"
 
 /* Below these counts a linear loop beats a BVH (docs/geometry.md has the
  * measurement); the smallpt-style scenes of a few spheres stay linear. */
 #define SPHERE_BVH_THRESHOLD 48
 #define TRIANGLE_BVH_THRESHOLD 4
+#define TRIANGLE_PAD 3
 
 typedef struct scene_geometry {
     const rt_scene *scene;
@@ -22,10 +26,10 @@ typedef struct scene_geometry {
     bvh sphere_tree;
     plane_prim *planes; /* always a linear loop: they are unbounded */
     int plane_count;
-    /* Triangles in leaf order (scene order without a tree): 9 floats each
-     * and the scene triangle index (single triangles, then the meshes'). */
-    float *tri_vertices;
-    uint32_t *tri_ids;
+    /* Triangles in leaf order (scene order without a tree), a slot of
+     * TRIANGLE_STRIDE floats each (slot_vertices, slot_triangle), then
+     * TRIANGLE_PAD zeroed slots. */
+    float *tri_slots;
     uint32_t triangle_count;
     bool triangle_bvh;
     bvh triangle_tree;
@@ -42,6 +46,20 @@ typedef struct scene_geometry {
 
 /* threads ≥ 1 build the BVHs (the result does not depend on it). */
 rt_status scene_geometry_build(scene_geometry *g, const rt_scene *scene, int threads);
+
+/* The vertices (nine floats) of the triangle in slot `slot`, and its scene
+ * triangle index (single triangles first, then the meshes'). */
+static inline const float *slot_vertices(const scene_geometry *g, uint32_t slot)
+{
+    return &g->tri_slots[TRIANGLE_STRIDE * (size_t)slot];
+}
+
+static inline uint32_t slot_triangle(const scene_geometry *g, uint32_t slot)
+{
+    uint32_t id;
+    memcpy(&id, &g->tri_slots[TRIANGLE_STRIDE * (size_t)slot + 9], sizeof id);
+    return id;
+}
 
 /* scene_geometry_build with its choices made by the caller: the tests run
  * both traversal widths, and the threshold benchmark times the tree below

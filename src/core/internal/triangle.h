@@ -16,6 +16,12 @@
 #pragma STDC FP_CONTRACT OFF
 #endif
 
+/* The scene geometry stores each triangle in TRIANGLE_STRIDE floats: its
+ * nine vertex coordinates, then the bits of its scene index, so a hit
+ * needs no second array (one cache miss less per ray on big meshes). The
+ * filters below read consecutive triangles at this stride. */
+#define TRIANGLE_STRIDE 10
+
 /* What the test needs of a ray, computed once per ray: the axis kz along
  * which the direction is largest, the other two, and the shear that maps the
  * direction onto +z. */
@@ -156,6 +162,55 @@ static inline int triangle_pair_edges(const tri_ray *tr, const float *a, const f
     __m128d neg = _mm_or_pd(_mm_or_pd(_mm_cmplt_pd(e0, zero), _mm_cmplt_pd(e1, zero)), _mm_cmplt_pd(e2, zero));
     __m128d pos = _mm_or_pd(_mm_or_pd(_mm_cmpgt_pd(e0, zero), _mm_cmpgt_pd(e1, zero)), _mm_cmpgt_pd(e2, zero));
     return ~_mm_movemask_pd(_mm_and_pd(neg, pos)) & 3;
+}
+#endif
+
+#ifdef __AVX2__
+#include <immintrin.h>
+
+/* Coordinate c (an offset into the nine coordinates) of four consecutive
+ * triangles from v, widened to double. Four scalar loads: an AVX2 gather
+ * measured no faster here and is slow on some CPUs. The triangle array has
+ * three zeroed slots after its last triangle, so the four are always there. */
+static inline __m256d tri_four(const float *v, int c)
+{
+    return _mm256_cvtps_pd(_mm_setr_ps(v[c], v[c + TRIANGLE_STRIDE], v[c + 2 * TRIANGLE_STRIDE],
+                                       v[c + 3 * TRIANGLE_STRIDE]));
+}
+
+/* triangle_pair_edges for the `n` ≤ 4 triangles from v at once, one per
+ * lane of an AVX double register: the same operations in the same order
+ * (no fused multiply-adds: -mavx2 does not enable FMA), so bit k is set
+ * exactly when triangle k passes the scalar test's edge stage; lanes from
+ * n on (slots past the leaf) are cleared. */
+static inline int triangle_four_edges(const tri_ray *tr, const float *v, int n)
+{
+    const int kx = tr->kx, ky = tr->ky, kz = tr->kz;
+    const double ox[3] = {tr->origin.x, tr->origin.y, tr->origin.z};
+    const __m256d origin_x = _mm256_set1_pd(ox[kx]), origin_y = _mm256_set1_pd(ox[ky]);
+    const __m256d origin_z = _mm256_set1_pd(ox[kz]);
+    const __m256d sx = _mm256_set1_pd(tr->sx), sy = _mm256_set1_pd(tr->sy);
+    /* Vertex by vertex, written out (GCC keeps a loop's arrays in memory). */
+#define TRI_FOUR_VERTEX(k, x, y)                                                                   \
+    __m256d x, y;                                                                                  \
+    do {                                                                                           \
+        __m256d z = _mm256_sub_pd(tri_four(v, 3 * (k) + kz), origin_z);                     \
+        x = _mm256_add_pd(_mm256_sub_pd(tri_four(v, 3 * (k) + kx), origin_x), _mm256_mul_pd(sx, z)); \
+        y = _mm256_add_pd(_mm256_sub_pd(tri_four(v, 3 * (k) + ky), origin_y), _mm256_mul_pd(sy, z)); \
+    } while (0)
+    TRI_FOUR_VERTEX(0, x0, y0);
+    TRI_FOUR_VERTEX(1, x1, y1);
+    TRI_FOUR_VERTEX(2, x2, y2);
+#undef TRI_FOUR_VERTEX
+    __m256d e0 = _mm256_sub_pd(_mm256_mul_pd(x1, y2), _mm256_mul_pd(y1, x2));
+    __m256d e1 = _mm256_sub_pd(_mm256_mul_pd(x2, y0), _mm256_mul_pd(y2, x0));
+    __m256d e2 = _mm256_sub_pd(_mm256_mul_pd(x0, y1), _mm256_mul_pd(y0, x1));
+    const __m256d zero = _mm256_setzero_pd();
+    __m256d neg = _mm256_or_pd(_mm256_or_pd(_mm256_cmp_pd(e0, zero, _CMP_LT_OQ), _mm256_cmp_pd(e1, zero, _CMP_LT_OQ)),
+                               _mm256_cmp_pd(e2, zero, _CMP_LT_OQ));
+    __m256d pos = _mm256_or_pd(_mm256_or_pd(_mm256_cmp_pd(e0, zero, _CMP_GT_OQ), _mm256_cmp_pd(e1, zero, _CMP_GT_OQ)),
+                               _mm256_cmp_pd(e2, zero, _CMP_GT_OQ));
+    return ~_mm256_movemask_pd(_mm256_and_pd(neg, pos)) & ((1 << n) - 1);
 }
 #endif
 

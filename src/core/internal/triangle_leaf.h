@@ -19,7 +19,7 @@ typedef struct nearest {
 static inline void leaf_try(const scene_geometry *g, const tri_ray *tr, uint32_t i, double tmin,
                             nearest *best)
 {
-    const float *v = &g->tri_vertices[9 * (size_t)i];
+    const float *v = slot_vertices(g, i);
     tri_hit h;
     if (triangle_intersect(tr, v, v + 3, v + 6, best->t, &h) && h.t > tmin) {
         best->t = h.t;
@@ -29,17 +29,23 @@ static inline void leaf_try(const scene_geometry *g, const tri_ray *tr, uint32_t
     }
 }
 
-/* Triangles in slot order, as the linear loop takes them; under SSE2 a
- * pair's edge test filters the full tests (same decisions, see
- * triangle_pair_edges). */
+/* Triangles in slot order, as the linear loop takes them; with AVX2 four
+ * triangles' edge test, under SSE2 a pair's, filters the full tests (same
+ * decisions, see triangle_pair_edges). */
 static inline void leaf_nearest(const scene_geometry *g, const tri_ray *tr, uint32_t first,
                                 uint32_t count, double tmin, nearest *best)
 {
     uint32_t i = first, end = first + count;
-#ifdef __SSE2__
+#if defined(__AVX2__)
+    for (; i < end; i += 4) {
+        int n = end - i < 4 ? (int)(end - i) : 4;
+        for (int pass = triangle_four_edges(tr, slot_vertices(g, i), n); pass; pass &= pass - 1)
+            leaf_try(g, tr, i + (uint32_t)__builtin_ctz((unsigned)pass), tmin, best);
+    }
+#elif defined(__SSE2__)
     for (; i + 1 < end; i += 2) {
-        const float *v = &g->tri_vertices[9 * (size_t)i];
-        int pass = triangle_pair_edges(tr, v, v + 9);
+        const float *v = slot_vertices(g, i);
+        int pass = triangle_pair_edges(tr, v, v + TRIANGLE_STRIDE);
         if (pass & 1)
             leaf_try(g, tr, i, tmin, best);
         if (pass & 2)
@@ -52,7 +58,7 @@ static inline void leaf_nearest(const scene_geometry *g, const tri_ray *tr, uint
 
 static inline bool leaf_hits(const scene_geometry *g, const tri_ray *tr, uint32_t i, double tmax)
 {
-    const float *v = &g->tri_vertices[9 * (size_t)i];
+    const float *v = slot_vertices(g, i);
     tri_hit h;
     return triangle_intersect(tr, v, v + 3, v + 6, tmax, &h);
 }
@@ -61,10 +67,17 @@ static inline bool leaf_occluded(const scene_geometry *g, const tri_ray *tr, uin
                                  uint32_t count, double tmax)
 {
     uint32_t i = first, end = first + count;
-#ifdef __SSE2__
+#if defined(__AVX2__)
+    for (; i < end; i += 4) {
+        int n = end - i < 4 ? (int)(end - i) : 4;
+        for (int pass = triangle_four_edges(tr, slot_vertices(g, i), n); pass; pass &= pass - 1)
+            if (leaf_hits(g, tr, i + (uint32_t)__builtin_ctz((unsigned)pass), tmax))
+                return true;
+    }
+#elif defined(__SSE2__)
     for (; i + 1 < end; i += 2) {
-        const float *v = &g->tri_vertices[9 * (size_t)i];
-        int pass = triangle_pair_edges(tr, v, v + 9);
+        const float *v = slot_vertices(g, i);
+        int pass = triangle_pair_edges(tr, v, v + TRIANGLE_STRIDE);
         if (((pass & 1) && leaf_hits(g, tr, i, tmax)) || ((pass & 2) && leaf_hits(g, tr, i + 1, tmax)))
             return true;
     }
@@ -79,8 +92,8 @@ static inline bool leaf_occluded(const scene_geometry *g, const tri_ray *tr, uin
 /* Every cache line of leaf slots [first, first + count). */
 static inline void prefetch_triangles(const scene_geometry *g, uint32_t first, uint32_t count)
 {
-    const char *begin = (const char *)&g->tri_vertices[9 * (size_t)first];
-    const char *end = (const char *)&g->tri_vertices[9 * ((size_t)first + count)] - 1;
+    const char *begin = (const char *)slot_vertices(g, first);
+    const char *end = (const char *)slot_vertices(g, first + count) - 1;
     for (uintptr_t line = (uintptr_t)begin & ~(uintptr_t)63; line <= (uintptr_t)end; line += 64)
         _mm_prefetch((const char *)line, _MM_HINT_T0);
 }
