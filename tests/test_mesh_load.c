@@ -1,7 +1,8 @@
 /* test_mesh_load.c — mesh files through assimp: a cube round-trips in OBJ,
  * PLY (text and binary) and glTF; the transform is applied; and broken
  * files (missing, a bad OBJ line, an index out of range, a NaN vertex, an
- * empty mesh, a PLY header promising 10 million faces) give one clear line
+ * empty mesh, a PLY header promising 10 million faces, PLY headers with a
+ * mangled keyword or version) give one clear line
  * naming the file and the line, never a crash. */
 #include <criterion/criterion.h>
 #include <stdio.h>
@@ -234,6 +235,15 @@ Test(mesh_load, broken_files_give_clear_errors, .init = make_dir, .fini = remove
                                         "end_header\n"),
                  ":7: the header declares 10000000 \"face\" elements");
     expect_error(write_text("cube.stl", "solid"), "unknown mesh format");
+    /* Headers the fuzzer found assimp 5.2 looping on for minutes: a mangled
+     * keyword, a mangled version. */
+    expect_error(write_text("keyword.ply", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n"
+                                           "property float y\ny float z\nend_header\n"),
+                 ":6: not a PLY header line: \"y float z\"");
+    expect_error(write_text("version.ply", "ply\nformat ascii 1. .0\nelement vertex 0\nend_header\n"),
+                 ":2: bad format line");
+    expect_error(write_text("orphan.ply", "ply\nformat ascii 1.0\nproperty float x\nend_header\n"),
+                 ":3: a property before any element");
 }
 
 Test(mesh_load, scene_file_errors_name_the_json_path_and_the_mesh_line, .init = make_dir, .fini = remove_dir)

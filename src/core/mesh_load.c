@@ -197,6 +197,19 @@ static int ply_type_size(const char *t)
     return 0;
 }
 
+/* The words a PLY header line may start with ("ply" on the first line only). */
+static bool ply_header_keyword(const char *word, long line)
+{
+    static const char *const keywords[] = {"format", "comment", "obj_info", "element", "property",
+                                           "end_header"};
+    if (line == 1)
+        return strcmp(word, "ply") == 0;
+    for (size_t i = 0; i < sizeof keywords / sizeof keywords[0]; i++)
+        if (strcmp(word, keywords[i]) == 0)
+            return true;
+    return false;
+}
+
 bool mesh_check_ply(const char *data, size_t size, char *problem, size_t problem_size)
 {
     size_t at = 0;
@@ -221,8 +234,28 @@ bool mesh_check_ply(const char *data, size_t size, char *problem, size_t problem
         int got = sscanf(text, "%31s %31s %31s %31s", word, a, b, c);
         if (got < 1)
             continue;
-        if (strcmp(word, "format") == 0 && got >= 2)
+        /* Only the header's own keywords: assimp 5.2's reader can loop for
+         * minutes on a header with a mangled one. */
+        if (!ply_header_keyword(word, line)) {
+            text_format(problem, problem_size, "%ld: not a PLY header line: \"%.60s\"", line, text);
+            return false;
+        }
+        if (strcmp(word, "format") == 0) {
+            if (got < 3 || strcmp(b, "1.0") != 0 ||
+                (strcmp(a, "ascii") != 0 && strcmp(a, "binary_little_endian") != 0 &&
+                 strcmp(a, "binary_big_endian") != 0)) {
+                text_format(problem, problem_size,
+                            "%ld: bad format line \"%.60s\" (expected ascii, binary_little_endian or "
+                            "binary_big_endian, version 1.0)",
+                            line, text);
+                return false;
+            }
             binary = strcmp(a, "ascii") != 0;
+        }
+        if (strcmp(word, "property") == 0 && element_line == 0) {
+            text_format(problem, problem_size, "%ld: a property before any element", line);
+            return false;
+        }
         if (strcmp(word, "element") == 0 || strcmp(word, "end_header") == 0) {
             double bytes = element_count * (binary ? element_bytes : 2.0);
             need += bytes;
