@@ -2,7 +2,8 @@
  * PLY (text and binary) and glTF; the transform is applied; and broken
  * files (missing, a bad OBJ line, an index out of range, a NaN vertex, an
  * empty mesh, a PLY header promising 10 million faces, PLY headers with a
- * mangled keyword or version) give one clear line
+ * mangled keyword or version, ASCII PLY bodies that do not match their
+ * header) give one clear line
  * naming the file and the line, never a crash. */
 #include <criterion/criterion.h>
 #include <stdio.h>
@@ -244,6 +245,18 @@ Test(mesh_load, broken_files_give_clear_errors, .init = make_dir, .fini = remove
                  ":2: bad format line");
     expect_error(write_text("orphan.ply", "ply\nformat ascii 1.0\nproperty float x\nend_header\n"),
                  ":3: a property before any element");
+    /* ASCII bodies are walked against the header (a face list longer than
+     * the data was a third input assimp looped on). */
+    const char *quad_header = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n"
+                              "property float y\nproperty float z\nelement face 2\n"
+                              "property list uchar int vertex_indices\nend_header\n";
+    char text[512];
+    snprintf(text, sizeof text, "%s0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n30 0 2 3\n", quad_header);
+    expect_error(write_text("short_list.ply", text), ":15: the data ends inside \"face\" element 2 of 2");
+    snprintf(text, sizeof text, "%s0 0 0\n1 0 0\n1 1 0\n0 1 x\n3 0 1 2\n3 0 2 3\n", quad_header);
+    expect_error(write_text("word.ply", text), ":13: \"x\" is not a number (\"vertex\" element 4)");
+    snprintf(text, sizeof text, "%s0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n-3 0 2 3\n", quad_header);
+    expect_error(write_text("negative.ply", text), ":15: bad list length \"-3\"");
 }
 
 Test(mesh_load, scene_file_errors_name_the_json_path_and_the_mesh_line, .init = make_dir, .fini = remove_dir)

@@ -5,6 +5,7 @@
  * as segments to their targets). Checks that both find the same hits and
  * prints Mrays/s single-threaded and on all threads, build times and bytes
  * per triangle. Usage: [EMBREE_ONLY=coherent|incoherent|occlusion] [EMBREE_WIDTH=4|8]
+ * [EMBREE_ISA=sse4.2|avx|avx2|avx512]
  * bench_embree MESH... (make bench-embree). */
 #include <math.h>
 #include <pthread.h>
@@ -315,15 +316,19 @@ int main(int argc, char **argv)
                                                   : (size_t)g.triangle_node_count * wide_bytes;
         size_t ours_bytes = node_bytes + triangles * (9 * sizeof(float) + sizeof(uint32_t));
 
-        char config[32];
-        snprintf(config, sizeof config, "threads=1");
+        /* EMBREE_ISA=sse4.2 (or avx, avx2, avx512) limits Embree's kernels,
+         * for the comparison a CPU without AVX2 would see. */
+        const char *isa = getenv("EMBREE_ISA");
+        char config[64], config_all[64];
+        snprintf(config, sizeof config, "threads=1%s%s", isa ? ",isa=" : "", isa ? isa : "");
+        snprintf(config_all, sizeof config_all, "%s%s", isa ? "isa=" : "", isa ? isa : "");
         RTCDevice d1 = rtcNewDevice(config);
         t1 = now();
         RTCScene s1 = embree_scene(d1, &scene);
         double embree_build1 = now() - t1;
         rtcReleaseScene(s1);
         rtcReleaseDevice(d1);
-        RTCDevice device = rtcNewDevice(NULL);
+        RTCDevice device = rtcNewDevice(config_all);
         embree_bytes = 0;
         rtcSetDeviceMemoryMonitorFunction(device, memory_monitor, NULL);
         t1 = now();

@@ -4,9 +4,9 @@
  * turned into scene materials.
  *
  * assimp skips what it cannot read in text formats; to report a broken line
- * by its number we pre-check OBJ vertex and face lines and PLY headers (a
- * header's counts must fit the bytes that follow) before handing the file
- * over. Every error reads "mesh file[:line]: problem". */
+ * by its number we pre-check OBJ vertex and face lines here and PLY files
+ * in ply_check.c before handing the file over. Every error reads "mesh
+ * file[:line]: problem". */
 #include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -180,125 +180,6 @@ bool mesh_check_obj(const char *data, size_t size, char *problem, size_t problem
         return false;
     }
     return true;
-}
-
-static int ply_type_size(const char *t)
-{
-    static const struct {
-        const char *name;
-        int size;
-    } types[] = {{"char", 1},  {"uchar", 1}, {"int8", 1},   {"uint8", 1},  {"short", 2},
-                 {"ushort", 2}, {"int16", 2}, {"uint16", 2}, {"int", 4},    {"uint", 4},
-                 {"int32", 4}, {"uint32", 4}, {"float", 4},  {"float32", 4}, {"double", 8},
-                 {"float64", 8}};
-    for (size_t i = 0; i < sizeof types / sizeof types[0]; i++)
-        if (strcmp(t, types[i].name) == 0)
-            return types[i].size;
-    return 0;
-}
-
-/* The words a PLY header line may start with ("ply" on the first line only). */
-static bool ply_header_keyword(const char *word, long line)
-{
-    static const char *const keywords[] = {"format", "comment", "obj_info", "element", "property",
-                                           "end_header"};
-    if (line == 1)
-        return strcmp(word, "ply") == 0;
-    for (size_t i = 0; i < sizeof keywords / sizeof keywords[0]; i++)
-        if (strcmp(word, keywords[i]) == 0)
-            return true;
-    return false;
-}
-
-bool mesh_check_ply(const char *data, size_t size, char *problem, size_t problem_size)
-{
-    size_t at = 0;
-    const char *p, *end;
-    long line = 0;
-    bool binary = false;
-    /* Elements seen: count, minimum bytes each, header line. */
-    double need = 0.0;
-    long element_line = 0;
-    double element_count = 0.0, element_bytes = 0.0;
-    char element_name[32] = "";
-    double largest = 0.0;
-    long largest_line = 0;
-    char largest_name[32] = "";
-    while (next_line(data, size, &at, &p, &end)) {
-        line++;
-        char text[256];
-        size_t n = (size_t)(end - p) < sizeof text - 1 ? (size_t)(end - p) : sizeof text - 1;
-        memcpy(text, p, n);
-        text[n] = '\0';
-        char word[32], a[32], b[32], c[32];
-        int got = sscanf(text, "%31s %31s %31s %31s", word, a, b, c);
-        if (got < 1)
-            continue;
-        /* Only the header's own keywords: assimp 5.2's reader can loop for
-         * minutes on a header with a mangled one. */
-        if (!ply_header_keyword(word, line)) {
-            text_format(problem, problem_size, "%ld: not a PLY header line: \"%.60s\"", line, text);
-            return false;
-        }
-        if (strcmp(word, "format") == 0) {
-            if (got < 3 || strcmp(b, "1.0") != 0 ||
-                (strcmp(a, "ascii") != 0 && strcmp(a, "binary_little_endian") != 0 &&
-                 strcmp(a, "binary_big_endian") != 0)) {
-                text_format(problem, problem_size,
-                            "%ld: bad format line \"%.60s\" (expected ascii, binary_little_endian or "
-                            "binary_big_endian, version 1.0)",
-                            line, text);
-                return false;
-            }
-            binary = strcmp(a, "ascii") != 0;
-        }
-        if (strcmp(word, "property") == 0 && element_line == 0) {
-            text_format(problem, problem_size, "%ld: a property before any element", line);
-            return false;
-        }
-        if (strcmp(word, "element") == 0 || strcmp(word, "end_header") == 0) {
-            double bytes = element_count * (binary ? element_bytes : 2.0);
-            need += bytes;
-            if (bytes > largest) {
-                largest = bytes;
-                largest_line = element_line;
-                text_format(largest_name, sizeof largest_name, "%s", element_name);
-            }
-            if (strcmp(word, "end_header") == 0) {
-                double rest = (double)(size - (at < size ? at : size));
-                if (need > rest) {
-                    text_format(problem, problem_size,
-                                "%ld: the header declares %.0f \"%s\" elements, more than the %.0f "
-                                "bytes of data can hold",
-                                largest_line, largest / (binary ? element_bytes > 0 ? element_bytes : 1 : 2.0),
-                                largest_name, rest);
-                    return false;
-                }
-                return true;
-            }
-            char *stop;
-            element_count = got >= 3 ? strtod(b, &stop) : -1.0;
-            if (got < 3 || *stop || !(element_count >= 0.0) || element_count > 4.0 * RT_MAX_TRIANGLES) {
-                text_format(problem, problem_size, "%ld: bad element count \"%.31s\"", line,
-                            got >= 3 ? b : "");
-                return false;
-            }
-            element_line = line;
-            element_bytes = 0.0;
-            text_format(element_name, sizeof element_name, "%s", a);
-        } else if (strcmp(word, "property") == 0) {
-            /* A list costs at least its count; a scalar its size. */
-            bool list = got >= 2 && strcmp(a, "list") == 0;
-            int bytes = got >= 2 ? ply_type_size(list ? b : a) : 0;
-            if (bytes == 0 || (list && (got < 4 || ply_type_size(c) == 0))) {
-                text_format(problem, problem_size, "%ld: unknown property type in \"%.60s\"", line, text);
-                return false;
-            }
-            element_bytes += bytes;
-        }
-    }
-    text_format(problem, problem_size, "no end_header line");
-    return false;
 }
 
 /* ------------------------------------------------------------ assimp */

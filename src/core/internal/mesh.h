@@ -17,10 +17,11 @@ void mesh_transform(rt_mesh *m, rt_vec3 scale, rt_vec3 rotate_degrees, rt_vec3 t
  * the problem (no file name) to `problem` and returns false. */
 bool mesh_check(const rt_mesh *m, char *problem, size_t size);
 
-/* Pre-checks of the text formats assimp reads leniently, so that a broken
- * line is reported with its number instead of being skipped: OBJ vertex and
- * face lines, PLY headers whose counts the data cannot hold. Return false
- * with "line N: problem" (or "problem") in `problem`. */
+/* Pre-checks of the formats assimp reads leniently (or loops on), so that
+ * a broken line is reported with its number instead of being skipped: OBJ
+ * vertex and face lines (mesh_load.c); PLY headers, counts the data cannot
+ * hold and ASCII bodies that do not match their header (ply_check.c).
+ * Return false with "N: problem" (or "problem") in `problem`. */
 bool mesh_check_obj(const char *data, size_t size, char *problem, size_t problem_size);
 bool mesh_check_ply(const char *data, size_t size, char *problem, size_t problem_size);
 
