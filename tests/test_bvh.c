@@ -74,15 +74,13 @@ static double component(uint32_t *state)
 }
 
 #ifdef __SSE2__
-/* The wide test of `width` children (bvh_quad_hit, or the eight-wide one of
- * traverse8.c) on a node whose bounds are bounds[axis][side][child]. */
+/* The wide test of `width` children (traverse4.c's or traverse8.c's) on a node whose bounds are bounds[axis][side][child]. */
 static int wide_box_mask(int width, const void *node, const rt_ray *r, float tmin, float tmax,
                          float entry[8])
 {
     if (width == 8)
         return traverse8_box_mask(node, r, tmin, tmax, entry);
-    quad_ray qr = quad_ray_make(r);
-    return bvh_quad_hit(node, &qr, tmin, tmax, entry);
+    return traverse4_box_mask(node, r, tmin, tmax, entry);
 }
 
 /* The float wide test is conservative against the double slab test: a

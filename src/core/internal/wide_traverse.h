@@ -1,15 +1,10 @@
 /* wide_traverse.h — the nearest-hit and any-hit traversals of a W-wide
  * triangle BVH, written once for both widths. Not a header to include
  * anywhere: traverse4.c (W = 4, SSE) and traverse8.c (W = 8, AVX2) each
- * include it once, after defining
+ * include it once, after internal/wide_box.h (WIDE_W, wide_node, wide_ray,
+ * wide_ray_make, wide_hit) and after defining
  *
- *   WIDE_W                 the width, 4 or 8
- *   wide_node, wide_ray    the node type and the ray's box-test form
- *   wide_ray_make(r)       that form of an rt_ray
- *   wide_hit(n, ray, tmin, tmax, t)
- *                          bit k set when child k may overlap [tmin, tmax],
- *                          t[k] a lower bound of its entry distance
- *   wide_inner_mask(n)     bit k set when child k is an inner node
+ *   wide_inner_mask(n)     bit k set when child k of node n is an inner node
  *   WIDE_NEAREST, WIDE_OCCLUDED   the names the two functions get.
  *
  * Entry distances are the float box test's lower bounds, compared with
