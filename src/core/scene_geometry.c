@@ -440,6 +440,36 @@ static void fill_sphere(const scene_geometry *g, const rt_ray *r, int index, dou
     }
 }
 
+/* The mesh holding scene triangle `id` (id past the single triangles). */
+static int mesh_of(const scene_geometry *g, uint32_t id)
+{
+    int lo = 0, hi = g->scene->mesh_count - 1;
+    while (lo < hi) {
+        int mid = (lo + hi + 1) / 2;
+        if (g->mesh_first[mid] <= id)
+            lo = mid;
+        else
+            hi = mid - 1;
+    }
+    return lo;
+}
+
+/* The hit of the triangle in leaf slot `slot`: its geometry from the slot,
+ * its attributes from the single triangle or the mesh it came from. */
+static void fill_triangle(const scene_geometry *g, uint32_t slot, const tri_hit *th, hit *out)
+{
+    triangle_fill_hit(slot_vertices(g, slot), th, out);
+    uint32_t id = slot_triangle(g, slot);
+    out->primitive = (int)id;
+    const rt_scene *scene = g->scene;
+    if (id < (uint32_t)scene->triangle_count) {
+        triangle_attributes(&scene->triangles[id], th, out);
+        return;
+    }
+    int m = mesh_of(g, id);
+    mesh_triangle_attributes(&scene->meshes[m], id - g->mesh_first[m], th, out);
+}
+
 static bool finish(const scene_geometry *g, const rt_ray *r, const nearest *best, hit *out)
 {
     switch (best->kind) {
@@ -451,7 +481,7 @@ static bool finish(const scene_geometry *g, const rt_ray *r, const nearest *best
         out->primitive = (int)best->index;
         return true;
     case HIT_TRIANGLE:
-        triangle_fill_hit(g, best->index, &best->tri, out);
+        fill_triangle(g, best->index, &best->tri, out);
         return true;
     }
     return false;

@@ -1,7 +1,8 @@
 /* triangle.c — what a triangle hit looks like to the integrators: point,
  * geometric and shading normals, texture coordinates, material. The
- * intersection test itself is inline in internal/triangle.h. */
-#include "internal/scene.h"
+ * intersection test itself is inline in internal/triangle.h; which
+ * triangle or mesh a slot holds is the scene geometry's business
+ * (scene_geometry.c). */
 #include "internal/triangle.h"
 
 static rt_vec3 float3(const float *v) { return vec3(v[0], v[1], v[2]); }
@@ -11,33 +12,16 @@ static rt_vec3 interpolate(rt_vec3 a, rt_vec3 b, rt_vec3 c, const tri_hit *th)
     return vec3_add(vec3_add(vec3_scale(a, th->b0), vec3_scale(b, th->b1)), vec3_scale(c, th->b2));
 }
 
-/* The mesh holding scene triangle `id` (id past the single triangles). */
-static int mesh_of(const scene_geometry *g, uint32_t id)
+void triangle_attributes(const rt_triangle *tri, const tri_hit *th, hit *out)
 {
-    int lo = 0, hi = g->scene->mesh_count - 1;
-    while (lo < hi) {
-        int mid = (lo + hi + 1) / 2;
-        if (g->mesh_first[mid] <= id)
-            lo = mid;
-        else
-            hi = mid - 1;
-    }
-    return lo;
+    out->material = tri->material;
+    out->u = tri->uv[0].u * th->b0 + tri->uv[1].u * th->b1 + tri->uv[2].u * th->b2;
+    out->v = tri->uv[0].v * th->b0 + tri->uv[1].v * th->b1 + tri->uv[2].v * th->b2;
 }
 
-static void mesh_attributes(const scene_geometry *g, uint32_t id, const tri_hit *th, hit *out)
+void mesh_triangle_attributes(const rt_mesh *mesh, uint32_t triangle, const tri_hit *th, hit *out)
 {
-    const rt_scene *scene = g->scene;
-    if (id < (uint32_t)scene->triangle_count) {
-        const rt_triangle *tri = &scene->triangles[id];
-        out->material = tri->material;
-        out->u = tri->uv[0].u * th->b0 + tri->uv[1].u * th->b1 + tri->uv[2].u * th->b2;
-        out->v = tri->uv[0].v * th->b0 + tri->uv[1].v * th->b1 + tri->uv[2].v * th->b2;
-        return;
-    }
-    int m = mesh_of(g, id);
-    const rt_mesh *mesh = &scene->meshes[m];
-    const uint32_t *index = &mesh->indices[3 * (size_t)(id - g->mesh_first[m])];
+    const uint32_t *index = &mesh->indices[3 * (size_t)triangle];
     out->material = mesh->material;
     if (mesh->uvs) {
         const float *a = &mesh->uvs[2 * (size_t)index[0]], *b = &mesh->uvs[2 * (size_t)index[1]],
@@ -60,9 +44,8 @@ static void mesh_attributes(const scene_geometry *g, uint32_t id, const tri_hit 
     }
 }
 
-void triangle_fill_hit(const scene_geometry *g, uint32_t slot, const tri_hit *th, hit *out)
+void triangle_fill_hit(const float *v, const tri_hit *th, hit *out)
 {
-    const float *v = slot_vertices(g, slot);
     rt_vec3 p0 = float3(v), p1 = float3(v + 3), p2 = float3(v + 6);
     out->t = th->t;
     out->point = interpolate(p0, p1, p2, th);
@@ -72,7 +55,4 @@ void triangle_fill_hit(const scene_geometry *g, uint32_t slot, const tri_hit *th
     out->u = out->v = 0.0;
     out->object = -1;
     out->kind = HIT_TRIANGLE;
-    uint32_t id = slot_triangle(g, slot);
-    out->primitive = (int)id;
-    mesh_attributes(g, id, th, out);
 }

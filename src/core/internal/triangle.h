@@ -214,13 +214,17 @@ static inline int triangle_four_edges(const tri_ray *tr, const float *v, int n)
 }
 #endif
 
-struct scene_geometry;
-
-/* Fills the hit of the triangle in leaf slot `slot` of the scene geometry:
+/* The geometric part of a triangle hit from its nine vertex coordinates:
  * the point from the barycentric weights (its error is then a few ulps of
  * the vertices' magnitude, pbrt-v4 §6.8.5), the geometric normal by the
- * winding, the interpolated shading normal (the geometric one turned to its
- * side) and uvs. */
-void triangle_fill_hit(const struct scene_geometry *g, uint32_t slot, const tri_hit *th, hit *out);
+ * winding (shading normal the same), t, and no uvs yet. */
+void triangle_fill_hit(const float *vertices, const tri_hit *th, hit *out);
+
+/* A single triangle's material and interpolated uvs. */
+void triangle_attributes(const rt_triangle *triangle, const tri_hit *th, hit *out);
+
+/* Triangle `index` of `mesh`: its material, interpolated uvs and shading
+ * normal (the geometric normal turned to the vertex normals' side). */
+void mesh_triangle_attributes(const rt_mesh *mesh, uint32_t index, const tri_hit *th, hit *out);
 
 #endif
