@@ -83,7 +83,8 @@ static void expect_cube(const rt_scene *scene, double scale, rt_vec3 shift)
     for (int m = 0; m < scene->mesh_count; m++) {
         const rt_mesh *mesh = &scene->meshes[m];
         for (int i = 0; i < 3 * mesh->triangle_count; i++) {
-            const float *p = &mesh->positions[3 * mesh->indices[i]];
+            const float *f = &mesh->positions[3 * mesh->indices[i]];
+            const double p[3] = {mesh->origin.x + f[0], mesh->origin.y + f[1], mesh->origin.z + f[2]};
             int corner = -1;
             for (int c = 0; c < 8; c++)
                 if (fabs(p[0] - (cube_v[c][0] * scale + shift.x)) < 1e-6 &&

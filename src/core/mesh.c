@@ -42,13 +42,14 @@ void mesh_transform(rt_mesh *m, rt_vec3 scale, rt_vec3 rotate_degrees, rt_vec3 t
 {
     mat3 r = mat3_mul(rotation(2, rotate_degrees.z),
                       mat3_mul(rotation(1, rotate_degrees.y), rotation(0, rotate_degrees.x)));
-    const double s[3] = {scale.x, scale.y, scale.z}, t[3] = {translate.x, translate.y, translate.z};
+    const double s[3] = {scale.x, scale.y, scale.z};
+    /* The translation stays in double: a float position at 1e8 would be
+     * off by up to 4 units. */
+    m->origin = translate;
     for (int v = 0; v < m->vertex_count; v++) {
         float *p = &m->positions[3 * (size_t)v];
         double scaled[3] = {p[0] * s[0], p[1] * s[1], p[2] * s[2]};
         apply(r, scaled, p);
-        for (int a = 0; a < 3; a++)
-            p[a] = (float)(p[a] + t[a]);
         if (m->normals) {
             float *n = &m->normals[3 * (size_t)v];
             double inverse[3] = {n[0] / s[0], n[1] / s[1], n[2] / s[2]};

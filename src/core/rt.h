@@ -109,10 +109,14 @@ typedef struct rt_triangle {
     int material;
 } rt_triangle;
 
-/* A triangle mesh in scene space (the loader has applied its transform).
- * normals and uvs are NULL or one per vertex. The scene owns the arrays. */
+/* A triangle mesh: vertex p is at origin + p in scene space (the loader
+ * stores the transform's translation in `origin` and the rest, applied, in
+ * the floats, so a mesh far from the scene's origin keeps its float
+ * precision). normals and uvs are NULL or one per vertex. The scene owns
+ * the arrays. */
 typedef struct rt_mesh {
-    float *positions;  /* 3 per vertex */
+    rt_vec3 origin;    /* scene position of the positions' (0, 0, 0); zero for scene space */
+    float *positions;  /* 3 per vertex, relative to origin */
     float *normals;    /* 3 per vertex, unit, or NULL (flat shading) */
     float *uvs;        /* 2 per vertex, or NULL */
     uint32_t *indices; /* 3 per triangle */

@@ -84,11 +84,17 @@ static rt_status gather_triangles(scene_geometry *g, const rt_scene *scene)
     for (int m = 0; m < scene->mesh_count; m++) {
         const rt_mesh *mesh = &scene->meshes[m];
         g->mesh_first[m] = (uint32_t)at;
+        const double origin[3] = {mesh->origin.x, mesh->origin.y, mesh->origin.z};
         for (int i = 0; i < mesh->triangle_count; i++, at++) {
             float v[9];
-            for (int k = 0; k < 3; k++)
-                memcpy(&v[3 * k], &mesh->positions[3 * (size_t)mesh->indices[3 * (size_t)i + k]],
-                       3 * sizeof(float));
+            /* Every use of a vertex rounds the same sum the same way, so
+             * triangles sharing it still share its floats (watertightness);
+             * an origin of zero leaves the file's floats as they are. */
+            for (int k = 0; k < 3; k++) {
+                const float *p = &mesh->positions[3 * (size_t)mesh->indices[3 * (size_t)i + k]];
+                for (int a = 0; a < 3; a++)
+                    v[3 * k + a] = (float)(origin[a] + (double)p[a]);
+            }
             slot_set(g->tri_slots, at, v, (uint32_t)at);
         }
     }

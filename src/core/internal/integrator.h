@@ -12,7 +12,8 @@
 #include "scene.h"
 
 typedef struct render_context {
-    const rt_scene *scene;
+    const rt_scene *scene; /* = local: the scene rebased to geometry.origin (plan.c) */
+    rt_scene *local;
     scene_geometry geometry;
     bool geometry_borrowed; /* during render_context_init with `reuse` */
     camera_frame camera;

@@ -8,7 +8,8 @@
 
 #include "vec3.h"
 
-/* p ↦ translate + Rz Ry Rx (scale ∘ p); normals by the inverse transpose,
+/* p ↦ translate + Rz Ry Rx (scale ∘ p): the floats become Rz Ry Rx (scale ∘
+ * p) and m->origin the translation; normals by the inverse transpose,
  * renormalised. A mirroring scale (odd number of negative factors) swaps
  * two indices of every triangle so the winding still faces out. */
 void mesh_transform(rt_mesh *m, rt_vec3 scale, rt_vec3 rotate_degrees, rt_vec3 translate);
