@@ -5,6 +5,7 @@
 #include <criterion/criterion.h>
 #include <stdlib.h>
 
+#include "core/internal/integrator.h"
 #include "core/internal/sampler.h"
 #include "core/internal/scene.h"
 #include "core/internal/triangle.h"
@@ -149,7 +150,25 @@ static double uniform(uint32_t *state)
  * vertices: from inside a closed surface every ray must hit, and for these
  * convex meshes no farther than the aimed-at point. (From outside, a ray
  * grazing a silhouette edge may rightly miss.) */
+static long count_misses_in(const scene_geometry *g, const rt_mesh *mesh, rt_vec3 frame, long rays,
+                            uint32_t seed);
+
 static long count_misses(const scene_geometry *g, const rt_mesh *mesh, long rays, uint32_t seed)
+{
+    return count_misses_in(g, mesh, vec3(0, 0, 0), rays, seed);
+}
+
+/* The vertex as the geometry stores it: the mesh's frame (its origin in
+ * the geometry's coordinates) plus the float offset, rounded to float. */
+static rt_vec3 stored_vertex(rt_vec3 frame, const float *p)
+{
+    return vec3((float)(frame.x + (double)p[0]), (float)(frame.y + (double)p[1]),
+                (float)(frame.z + (double)p[2]));
+}
+
+/* count_misses for a mesh whose positions are offsets from `frame`. */
+static long count_misses_in(const scene_geometry *g, const rt_mesh *mesh, rt_vec3 frame, long rays,
+                            uint32_t seed)
 {
     long misses = 0;
     uint32_t state = seed;
@@ -159,10 +178,11 @@ static long count_misses(const scene_geometry *g, const rt_mesh *mesh, long rays
         const float *a = &mesh->positions[3 * mesh->indices[3 * f + e]];
         const float *b = &mesh->positions[3 * mesh->indices[3 * f + (e + 1) % 3]];
         double s = (i % 8 == 0) ? 0.0 : uniform(&state); /* every 8th ray: a vertex */
-        rt_vec3 pa = vec3(a[0], a[1], a[2]), pb = vec3(b[0], b[1], b[2]);
+        rt_vec3 pa = stored_vertex(frame, a), pb = stored_vertex(frame, b);
         rt_vec3 target = vec3_madd(pa, vec3_sub(pb, pa), s);
         double z = 2 * uniform(&state) - 1, phi = 2 * M_PI * uniform(&state), rr = sqrt(1 - z * z);
-        rt_vec3 origin = vec3_scale(vec3(rr * cos(phi), rr * sin(phi), z), 0.5 * uniform(&state));
+        rt_vec3 origin = vec3_add(frame, vec3_scale(vec3(rr * cos(phi), rr * sin(phi), z),
+                                                    0.5 * uniform(&state)));
         rt_vec3 d = vec3_sub(target, origin);
         double dist = vec3_norm(d);
         rt_ray r = {origin, vec3_scale(d, 1.0 / dist)};
@@ -183,6 +203,30 @@ Test(triangle, icosphere_is_watertight_at_its_edges_and_vertices)
     long misses = count_misses(&g, &scene.meshes[0], 1L << 20, 1);
     cr_expect_eq(misses, 0, "%ld of %ld rays slipped through", misses, 1L << 20);
     scene_geometry_free(&g);
+    rt_scene_free(&scene);
+}
+
+/* The icosphere placed at 1e8 (rt_mesh.origin) among two spheres, through
+ * the render's own preparation (coordinates rebased, plan.c): its float
+ * vertices stay offsets of a few units, so it is as watertight as at the
+ * origin. (Vertices baked into floats at 1e8 would lie on a grid of 8
+ * units: the unit sphere would collapse.) */
+Test(triangle, icosphere_far_from_the_origin_is_watertight)
+{
+    rt_scene scene;
+    scene_with_mesh(&scene, icosphere(3));
+    rt_vec3 far = vec3(1e8 + 0.37, -1e8 + 0.21, 1e8 - 0.53);
+    scene.meshes[0].origin = far;
+    rt_scene_add_sphere(&scene, &(rt_sphere){vec3_add(far, vec3(4.1, 0.3, -0.7)), 1.3, 0});
+    rt_scene_add_sphere(&scene, &(rt_sphere){vec3_add(far, vec3(-3.9, 0.2, 0.1)), 0.7, 0});
+    render_context ctx;
+    rt_error err;
+    cr_assert_eq(render_context_init(&ctx, &scene, 2, NULL, &err), RT_OK, "%s", err.message);
+    rt_vec3 frame = vec3_sub(far, ctx.geometry.origin);
+    cr_assert_lt(vec3_max_abs(frame), 10.0, "the render's coordinates are near the objects");
+    long misses = count_misses_in(&ctx.geometry, &scene.meshes[0], frame, 1L << 18, 3);
+    cr_expect_eq(misses, 0, "%ld of %ld rays slipped through", misses, 1L << 18);
+    render_context_free(&ctx);
     rt_scene_free(&scene);
 }
 
