@@ -1,7 +1,9 @@
 /* test_camera.c — primary rays against the lecture's formula
  * V = (j − W/2 + 0.5, i − H/2 + 0.5, −H/(2 tan(fov/2))), i counted from the
- * bottom row, and the generalised look-at, lens and near-plane camera. */
+ * bottom row, and the generalised look-at, lens and near-plane (or near-sphere)
+ * camera. */
 #include <criterion/criterion.h>
+#include <string.h>
 
 #include "core/internal/camera.h"
 #include "core/internal/sampling.h"
@@ -72,4 +74,48 @@ Test(camera, near_plane_moves_origins_along_the_view_axis)
         cr_expect_float_eq(r.origin.z, 55.0 - 140.0, 1e-12);
         cr_expect(vec3_norm(vec3_sub(r.direction, p.direction)) < 1e-15);
     }
+}
+
+Test(camera, near_sphere_moves_origins_along_each_ray)
+{
+    /* smallpt's camera as GCC compiles it: every ray starts `near` from the
+     * lens along itself, on a sphere around the camera; the directions stay
+     * those of the pinhole. */
+    rt_camera c = lecture;
+    c.near = 140;
+    c.near_shape = RT_NEAR_SPHERE;
+    for (int k = 0; k < 4; k++) {
+        rt_ray r = rt_camera_ray(&c, 64, 48, 0.5 + 20 * k, 0.5 + 15 * k, 0.5, 0.5);
+        rt_ray p = rt_camera_ray(&lecture, 64, 48, 0.5 + 20 * k, 0.5 + 15 * k, 0.5, 0.5);
+        cr_expect_float_eq(vec3_norm(vec3_sub(r.origin, lecture.position)), 140.0, 1e-12);
+        cr_expect(vec3_norm(vec3_sub(r.direction, p.direction)) < 1e-15);
+        rt_vec3 along = vec3_madd(p.origin, p.direction, 140.0);
+        cr_expect(vec3_norm(vec3_sub(r.origin, along)) < 1e-12);
+    }
+}
+
+Test(camera, near_shape_is_read_and_checked)
+{
+    const char *good = "{\"camera\": {\"near\": 2, \"near_shape\": \"sphere\"}}";
+    const char *bad = "{\"camera\": {\"near\": 2, \"near_shape\": \"cone\"}}";
+    const char *wrong_type = "{\"camera\": {\"near_shape\": 1}}";
+    rt_scene s;
+    rt_error err;
+    cr_assert_eq(rt_scene_load_string(&s, good, strlen(good), "good.json", &err), RT_OK, "%s",
+                 err.message);
+    cr_expect_eq(s.camera.near_shape, RT_NEAR_SPHERE);
+    rt_scene_free(&s);
+    cr_expect_eq(rt_scene_load_string(&s, bad, strlen(bad), "bad.json", &err), RT_ERR_INVALID);
+    cr_expect_str_eq(err.message,
+                     "bad.json: camera.near_shape: expected one of \"plane\", \"sphere\", got \"cone\"");
+    cr_expect_eq(rt_scene_load_string(&s, wrong_type, strlen(wrong_type), "t.json", &err),
+                 RT_ERR_INVALID);
+    cr_expect(strstr(err.message, "camera.near_shape: expected one of") != NULL, "%s", err.message);
+    /* The default is the plane; an out-of-range value from the API is refused. */
+    rt_scene_init(&s);
+    cr_expect_eq(s.camera.near_shape, RT_NEAR_PLANE);
+    s.camera.near_shape = (rt_near_shape)7;
+    cr_expect_eq(rt_scene_validate(&s, "api", &err), RT_ERR_INVALID);
+    cr_expect_str_eq(err.message, "api: camera.near_shape: expected RT_NEAR_PLANE or RT_NEAR_SPHERE");
+    rt_scene_free(&s);
 }

@@ -2,8 +2,8 @@
  * converges to the image smallpt itself computes, estimated by an
  * independent re-implementation of smallpt (tests/reference/
  * smallpt_reference.c, after Kevin Beason's smallpt). Compared: the camera
- * rays exactly, the top rows whose rays start above the ceiling and see the
- * outside of the light sphere exactly, and block means within their
+ * rays exactly (they start on the sphere of radius 140 around the camera,
+ * as GCC-compiled smallpt's do), the top row, and block means within their
  * combined statistical error. */
 #include <criterion/criterion.h>
 #include <math.h>
@@ -46,47 +46,58 @@ Test(smallpt, camera_rays_are_smallpts)
     rt_scene_free(&scene);
 }
 
-Test(smallpt, top_rows_start_above_the_ceiling_and_see_the_light)
+Test(smallpt, top_rows_start_inside_the_room_and_see_the_ceiling)
 {
-    /* At 768 rows the near plane puts the origins of rows 0–2 (every
-     * sub-pixel offset, −¼ to 1¼ pixel) above the ceiling y = 81.6, outside
-     * the top wall and outside the light sphere: they see the light's
-     * outside, radiance 12, on every sample. Row 4 starts inside the room.
-     * The vertical rays do not depend on the width, so a strip 8 pixels wide
-     * keeps the test cheap. */
-    const double ceiling = 81.6;
-    for (int row = 0; row <= 5; row++)
+    /* smallpt's rays start on the sphere of radius 140 around the camera
+     * (camera_rays_are_smallpts): at 768, 192 and 48 rows every sub-pixel
+     * offset of the top row (up to ¼ pixel past the edge) starts below the
+     * ceiling y = 81.6, inside the room. (On a plane 140 along the view axis
+     * they would start above it, outside the light sphere, and see its
+     * radiance 12.) */
+    const int heights[3] = {768, 192, 48};
+    for (int k = 0; k < 3; k++)
         for (double dy = -0.25; dy <= 1.25; dy += 0.125) {
             double o[3], d[3];
-            smallpt_camera_ray(1024, 768, 512.0, 768.0 - (row + dy), o, d);
-            if (row <= 2)
-                cr_assert_gt(o[1], ceiling, "row %d + %g starts at y = %.6g", row, dy, o[1]);
-            if (row == 5)
-                cr_assert_lt(o[1], ceiling, "row %d + %g starts at y = %.6g", row, dy, o[1]);
+            int h = heights[k], w = h * 4 / 3;
+            smallpt_camera_ray(w, h, 0.5 * w, h - dy, o, d);
+            cr_assert_lt(o[1], 81.6, "%d rows: row 0 + %g starts at y = %.6g", h, dy, o[1]);
         }
+}
+
+/* Row 0 at 256×192, where rays from a near plane would see the light
+ * (row mean 10.6) and smallpt's see the ceiling: rt's row mean must match
+ * smallpt's within K_ROW standard errors of the two estimates (the
+ * standard errors from the pixels' own sample variances). */
+#define K_ROW 5.0
+Test(smallpt, top_row_at_256x192_is_smallpts)
+{
+    enum { W = 256, H = 192, RT_SAMPLES = 4, REF_SUBSAMPLES = 4 };
     rt_scene scene;
-    load_smallpt(&scene, 8, 768);
-    rt_renderer *r;
+    load_smallpt(&scene, W, H);
+    pixel_stats rt;
     rt_error err;
-    cr_assert_eq(rt_renderer_create(&scene, 1, &r, &err), RT_OK, "%s", err.message);
-    rt_renderer_render(r, 16);
-    float *rgb = malloc(sizeof(float) * 3 * 8 * 768);
-    rt_renderer_copy_radiance(r, rgb);
-    for (int row = 0; row <= 2; row++)
-        for (int x = 0; x < 8; x++) {
-            double mean[3], variance[3];
-            smallpt_pixel(8, 768, x, row, 4, 1, mean, variance);
-            for (int c = 0; c < 3; c++) {
-                cr_expect_eq(mean[c], 12.0, "smallpt row %d col %d: %g", row, x, mean[c]);
-                cr_expect_eq(rgb[3 * (row * 8 + x) + c], 12.0f, "rt row %d col %d: %g", row, x,
-                             rgb[3 * (row * 8 + x) + c]);
-            }
+    cr_assert(pixel_stats_render(&scene, RT_SAMPLES, 2, &rt, &err), "%s", err.message);
+    double mean[3], se[3];
+    pixel_stats_region(&rt, 0, 0, W, 1, mean, se);
+    double ref[3] = {0, 0, 0}, ref_var[3] = {0, 0, 0};
+    for (int x = 0; x < W; x++) {
+        double m[3], v[3];
+        smallpt_pixel(W, H, x, 0, REF_SUBSAMPLES, 11, m, v);
+        for (int c = 0; c < 3; c++) {
+            ref[c] += m[c] / W;
+            ref_var[c] += v[c] / ((double)W * W);
         }
-    /* Row 5 sees the lit ceiling, far darker than the light. */
-    for (int x = 0; x < 8; x++)
-        cr_expect_lt(rgb[3 * (5 * 8 + x)], 2.0f, "row 5 col %d: %g", x, rgb[3 * (5 * 8 + x)]);
-    free(rgb);
-    rt_renderer_free(r);
+    }
+    for (int c = 0; c < 3; c++) {
+        double z = fabs(mean[c] - ref[c]) / sqrt(se[c] * se[c] + ref_var[c]);
+        cr_expect_lt(z, K_ROW, "row 0 channel %d: rt %.4f ± %.4f, smallpt %.4f ± %.4f (%.1fσ)", c,
+                     mean[c], se[c], ref[c], sqrt(ref_var[c]), z);
+        cr_expect_lt(mean[c], 1.0, "row 0 channel %d sees the ceiling, not the light: %g", c,
+                     mean[c]);
+    }
+    cr_log_info("smallpt row 0 at 256x192: rt %.4f ± %.4f, smallpt %.4f ± %.4f", mean[0], se[0],
+                ref[0], sqrt(ref_var[0]));
+    pixel_stats_free(&rt);
     rt_scene_free(&scene);
 }
 
@@ -148,15 +159,11 @@ Test(smallpt, converges_to_smallpts_image, .timeout = 120)
         for (int bx = 0; bx < WIDTH / BLOCK; bx++)
             worst = fmax(worst, compare_region(&rt, &ref, bx * BLOCK, by * BLOCK,
                                                (bx + 1) * BLOCK, (by + 1) * BLOCK, "block"));
-    /* Row 0: at 48 rows the ceiling's edge crosses the top pixels' filter
-     * support, so part of their rays see the light's outside (12) and part
-     * the ceiling; the mix must match pixel by pixel, and as a row. */
+    /* Row 0, next to the ceiling and the light's cap, pixel by pixel and
+     * as a row. */
     worst = fmax(worst, compare_region(&rt, &ref, 0, 0, WIDTH, 1, "top row"));
     for (int x = 0; x < WIDTH; x += 9)
         worst = fmax(worst, compare_region(&rt, &ref, x, 0, x + 1, 1, "top-row pixel"));
-    double mean[3], se[3];
-    pixel_stats_region(&rt, 0, 0, WIDTH, 1, mean, se);
-    cr_expect_gt(mean[0], 1.5, "the top row sees part of the light: %g", mean[0]);
     cr_log_info("smallpt: worst region %.2fσ", worst);
     free(ref.mean);
     free(ref.variance);

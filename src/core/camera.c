@@ -23,6 +23,7 @@ void camera_frame_init(camera_frame *frame, const rt_camera *camera, int width, 
                                 ? camera->focus_distance
                                 : vec3_norm(vec3_sub(camera->look_at, camera->position));
     frame->near = camera->near;
+    frame->near_sphere = camera->near_shape == RT_NEAR_SPHERE;
 }
 
 rt_ray camera_frame_ray(const camera_frame *frame, double px, double py, double lu, double lv)
@@ -51,9 +52,10 @@ rt_ray camera_frame_ray(const camera_frame *frame, double px, double py, double 
     }
     if (frame->near > 0.0) {
         /* Start on the plane `near` in front of the lens (smallpt's cam.o + d·140
-         * with d's view-axis component 1). */
+         * read as d with view-axis component 1), or on the sphere of radius
+         * `near` around it (the same read as GCC evaluates it, d normalised). */
         double along = vec3_dot(ray.direction, frame->forward);
-        ray.origin = vec3_madd(ray.origin, ray.direction, frame->near / along);
+        ray.origin = vec3_madd(ray.origin, ray.direction, camera_near_distance(frame, along));
     }
     return ray;
 }

@@ -175,8 +175,9 @@ static void caustic_splat(const render_context *ctx, const light_vertex *lv, uin
     double r = sqrt(r2);
     rt_vec3 dir = vec3_scale(v, 1.0 / r); /* camera → z */
     double along = r * cos_theta;
-    if (along <= cam->near)
-        return; /* before the near plane, where camera rays start */
+    double start_distance = camera_near_distance(cam, cos_theta);
+    if (r <= start_distance)
+        return; /* before the near plane or sphere, where camera rays start */
     double px = cam->half_width + vec3_dot(v, cam->right) * cam->image_distance / along;
     double py = cam->half_height - vec3_dot(v, cam->up) * cam->image_distance / along;
     rt_filter_type filter = ctx->settings.filter;
@@ -188,7 +189,7 @@ static void caustic_splat(const render_context *ctx, const light_vertex *lv, uin
     double z_pdf, cos_wi;
     if (!light_vertex_toward(ctx, lv, wo_z, &f_z, &z_pdf, &cos_wi))
         return;
-    rt_vec3 start = vec3_madd(cam->position, dir, cam->near / cos_theta);
+    rt_vec3 start = vec3_madd(cam->position, dir, start_distance);
     rt_vec3 origin = offset_origin(lv->h.point, facing_normal(lv->h.normal, dir), lv->h.scale);
     if (!segment_clear(ctx, origin, start, rays))
         return;

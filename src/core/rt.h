@@ -148,6 +148,14 @@ typedef struct rt_point_light {
     rt_vec3 power; /* watts per channel */
 } rt_point_light;
 
+/* Where primary rays start, `near` from the lens: on a plane across the
+ * view axis, or on a sphere around the lens (what smallpt compiled by GCC
+ * does: Ray(cam.o + d·140, d.norm()) normalises d in place first). */
+typedef enum rt_near_shape {
+    RT_NEAR_PLANE, /* `near` along the view axis */
+    RT_NEAR_SPHERE /* `near` along each ray */
+} rt_near_shape;
+
 typedef struct rt_camera {
     rt_vec3 position;
     rt_vec3 look_at;
@@ -155,7 +163,8 @@ typedef struct rt_camera {
     double fov;            /* vertical field of view, degrees, in (0, 180) */
     double aperture;       /* thin-lens radius; 0 is a pinhole */
     double focus_distance; /* along the view axis; 0 means |look_at − position| */
-    double near;           /* primary rays start on the plane this far along the view axis */
+    double near;           /* primary rays start this far ahead (near_shape says how) */
+    rt_near_shape near_shape;
 } rt_camera;
 
 typedef enum rt_integrator_type {

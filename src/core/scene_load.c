@@ -40,8 +40,9 @@ static rt_status load_image(loader *ld, const cJSON *item)
 
 static rt_status load_camera(loader *ld, const cJSON *item)
 {
-    static const char *const keys[] = {"position",       "look_at", "up",      "fov", "aperture",
-                                       "focus_distance", "near",    "comment", NULL};
+    static const char *const keys[] = {"position",       "look_at", "up",         "fov", "aperture",
+                                       "focus_distance", "near",    "near_shape", "comment", NULL};
+    static const char *const near_shapes[] = {"plane", "sphere", NULL};
     rt_camera *c = &ld->scene->camera;
     CHECK(json_require_object(ld, item, "camera"));
     CHECK(json_check_keys(ld, item, "camera", keys));
@@ -52,6 +53,9 @@ static rt_status load_camera(loader *ld, const cJSON *item)
     CHECK(json_read_number(ld, item, "camera", "aperture", NON_NEGATIVE, &c->aperture));
     CHECK(json_read_number(ld, item, "camera", "focus_distance", NON_NEGATIVE, &c->focus_distance));
     CHECK(json_read_number(ld, item, "camera", "near", NON_NEGATIVE, &c->near));
+    int near_shape = (int)c->near_shape;
+    CHECK(json_read_choice(ld, item, "camera", "near_shape", near_shapes, &near_shape));
+    c->near_shape = (rt_near_shape)near_shape;
     return RT_OK;
 }
 

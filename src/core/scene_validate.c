@@ -36,6 +36,8 @@ static rt_status validate_camera(const rt_camera *c, const char *name, rt_error 
     if (!(c->aperture >= 0.0) || !(c->focus_distance >= 0.0) || !(c->near >= 0.0) ||
         !isfinite(c->aperture + c->focus_distance + c->near))
         return invalid(err, name, "camera: aperture, focus_distance and near must be ≥ 0");
+    if (c->near_shape != RT_NEAR_PLANE && c->near_shape != RT_NEAR_SPHERE)
+        return invalid(err, name, "camera.near_shape: expected RT_NEAR_PLANE or RT_NEAR_SPHERE");
     return RT_OK;
 }
 

@@ -5,7 +5,7 @@
  * with its diffuse, mirror and glass cases, Russian roulette after depth 5 on
  * the surface colour's largest channel, Schlick's Fresnel with its
  * reflect/refract choice (both branches below depth 3, then one picked with
- * P = .25 + .5 Re), its camera with the 140-unit near plane and its 2×2
+ * P = .25 + .5 Re), its camera with rays starting 140 units out and its 2×2
  * sub-pixel tent filter. Two changes, neither of which moves the expected
  * value: the result is linear (no clamp, no gamma), and the random numbers
  * come from splitmix64 seeded per pixel instead of erand48. */
@@ -131,14 +131,18 @@ static vec radiance(vec o, vec d, int depth, rng *r)
 }
 
 /* smallpt's camera: cx spans the width with the same scale per pixel as cy,
- * |cy| = .5135 spans the height, and d's component along cam.d is 1. */
+ * |cy| = .5135 spans the height, and d's component along cam.d is 1.
+ * smallpt writes Ray(cam.o + d*140, d.norm()), and its norm() normalises d
+ * in place; GCC evaluates the second argument first, so the smallpt that
+ * made the published images starts its rays on the sphere of radius 140
+ * around cam.o (at distance 140 along each ray), not on a plane. */
 static void camera(int w, int h, double sx, double sy, vec *origin, vec *direction)
 {
     vec cam_o = v(50, 52, 295.6), cam_d = norm(v(0, -0.042612, -1));
     vec cx = v(w * .5135 / h, 0, 0), cy = scale(norm(cross(cx, cam_d)), .5135);
     vec d = add(add(scale(cx, sx / w - .5), scale(cy, sy / h - .5)), cam_d);
-    *origin = add(cam_o, scale(d, 140));
     *direction = norm(d);
+    *origin = add(cam_o, scale(*direction, 140));
 }
 
 void smallpt_camera_ray(int width, int height, double sx, double sy, double origin[3],

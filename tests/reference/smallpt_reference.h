@@ -17,7 +17,8 @@ void smallpt_pixel(int width, int height, int x, int row, int samples, uint64_t 
 
 /* The camera ray smallpt traces for the image position (sx, sy), in pixels
  * from the left and from the BOTTOM edge (smallpt's own y), of a
- * width×height image: origin cam.o + d·140 and direction d/|d|. */
+ * width×height image: direction d/|d| and origin cam.o + 140·d/|d| (as
+ * GCC-compiled smallpt computes Ray(cam.o + d*140, d.norm())). */
 void smallpt_camera_ray(int width, int height, double sx, double sy, double origin[3],
                         double direction[3]);
 
