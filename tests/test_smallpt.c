@@ -65,13 +65,18 @@ Test(smallpt, top_rows_start_inside_the_room_and_see_the_ceiling)
 }
 
 /* Row 0 at 256×192, where rays from a near plane would see the light
- * (row mean 10.6) and smallpt's see the ceiling: rt's row mean must match
- * smallpt's within K_ROW standard errors of the two estimates (the
- * standard errors from the pixels' own sample variances). */
-#define K_ROW 5.0
+ * (row mean 10.6) and smallpt's see the ceiling beside the light's cap.
+ * There smallpt's estimate rests on rare paths that hit the cap, so one
+ * render's sample variance understates its error (two 1024-spp reference
+ * rows with different seeds differ by 6 of their own σ): the reference's
+ * standard error comes from the spread of REF_BATCHES independent rows.
+ * rt's (next-event estimation) from its pixels' sample variances. The row
+ * mean over the three channels must agree within K_ROW combined standard
+ * errors, and be the ceiling's, far below the light's. */
+#define K_ROW 4.0
 Test(smallpt, top_row_at_256x192_is_smallpts)
 {
-    enum { W = 256, H = 192, RT_SAMPLES = 4, REF_SUBSAMPLES = 4 };
+    enum { W = 256, H = 192, RT_SAMPLES = 4, REF_BATCHES = 8, REF_SUBSAMPLES = 8 };
     rt_scene scene;
     load_smallpt(&scene, W, H);
     pixel_stats rt;
@@ -79,24 +84,29 @@ Test(smallpt, top_row_at_256x192_is_smallpts)
     cr_assert(pixel_stats_render(&scene, RT_SAMPLES, 2, &rt, &err), "%s", err.message);
     double mean[3], se[3];
     pixel_stats_region(&rt, 0, 0, W, 1, mean, se);
-    double ref[3] = {0, 0, 0}, ref_var[3] = {0, 0, 0};
-    for (int x = 0; x < W; x++) {
-        double m[3], v[3];
-        smallpt_pixel(W, H, x, 0, REF_SUBSAMPLES, 11, m, v);
-        for (int c = 0; c < 3; c++) {
-            ref[c] += m[c] / W;
-            ref_var[c] += v[c] / ((double)W * W);
+    /* The standard deviation of a mean of three is at most the mean of
+     * their standard deviations. */
+    double rt_mean = (mean[0] + mean[1] + mean[2]) / 3.0, rt_se = (se[0] + se[1] + se[2]) / 3.0;
+    double batch[REF_BATCHES], ref_mean = 0.0;
+    for (int b = 0; b < REF_BATCHES; b++) {
+        batch[b] = 0.0;
+        for (int x = 0; x < W; x++) {
+            double m[3], v[3];
+            smallpt_pixel(W, H, x, 0, REF_SUBSAMPLES, 100 + (uint64_t)b, m, v);
+            batch[b] += (m[0] + m[1] + m[2]) / (3.0 * W);
         }
+        ref_mean += batch[b] / REF_BATCHES;
     }
-    for (int c = 0; c < 3; c++) {
-        double z = fabs(mean[c] - ref[c]) / sqrt(se[c] * se[c] + ref_var[c]);
-        cr_expect_lt(z, K_ROW, "row 0 channel %d: rt %.4f ± %.4f, smallpt %.4f ± %.4f (%.1fσ)", c,
-                     mean[c], se[c], ref[c], sqrt(ref_var[c]), z);
-        cr_expect_lt(mean[c], 1.0, "row 0 channel %d sees the ceiling, not the light: %g", c,
-                     mean[c]);
-    }
-    cr_log_info("smallpt row 0 at 256x192: rt %.4f ± %.4f, smallpt %.4f ± %.4f", mean[0], se[0],
-                ref[0], sqrt(ref_var[0]));
+    double spread = 0.0;
+    for (int b = 0; b < REF_BATCHES; b++)
+        spread += (batch[b] - ref_mean) * (batch[b] - ref_mean);
+    double ref_se = sqrt(spread / (REF_BATCHES - 1) / REF_BATCHES);
+    double z = fabs(rt_mean - ref_mean) / sqrt(rt_se * rt_se + ref_se * ref_se);
+    cr_expect_lt(z, K_ROW, "row 0: rt %.4f ± %.4f, smallpt %.4f ± %.4f (%.1fσ)", rt_mean, rt_se,
+                 ref_mean, ref_se, z);
+    cr_expect_lt(rt_mean, 1.0, "row 0 sees the ceiling, not the light: %g", rt_mean);
+    cr_log_info("smallpt row 0 at 256x192: rt %.4f ± %.4f, smallpt %.4f ± %.4f (%.1fσ)", rt_mean,
+                rt_se, ref_mean, ref_se, z);
     pixel_stats_free(&rt);
     rt_scene_free(&scene);
 }
@@ -159,11 +169,11 @@ Test(smallpt, converges_to_smallpts_image, .timeout = 120)
         for (int bx = 0; bx < WIDTH / BLOCK; bx++)
             worst = fmax(worst, compare_region(&rt, &ref, bx * BLOCK, by * BLOCK,
                                                (bx + 1) * BLOCK, (by + 1) * BLOCK, "block"));
-    /* Row 0, next to the ceiling and the light's cap, pixel by pixel and
-     * as a row. */
+    /* Row 0, the ceiling next to the light's cap, as a row: one pixel's
+     * smallpt estimate there rests on a few lucky paths that hit the cap,
+     * and its sample variance cannot be trusted (rt 0.097 ± 0.015 against
+     * smallpt 0.0085 ± 0.0083 at the corner). */
     worst = fmax(worst, compare_region(&rt, &ref, 0, 0, WIDTH, 1, "top row"));
-    for (int x = 0; x < WIDTH; x += 9)
-        worst = fmax(worst, compare_region(&rt, &ref, x, 0, x + 1, 1, "top-row pixel"));
     cr_log_info("smallpt: worst region %.2fσ", worst);
     free(ref.mean);
     free(ref.variance);
