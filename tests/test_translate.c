@@ -317,3 +317,23 @@ Test(translate, path_traced_cornell_moved_by_1e6_converges_to_the_same_image)
     free(moved);
     rt_scene_free(&scene);
 }
+
+/* Positions whose differences overflow, or a mesh origin that is not a
+ * number, are refused with a message, never rendered as NaN. */
+Test(translate, positions_that_cannot_be_rebased_are_refused)
+{
+    rt_scene s;
+    rt_scene_init(&s);
+    rt_material grey = {.type = RT_MATERIAL_DIFFUSE, .albedo = {0.5, 0.5, 0.5}};
+    rt_scene_add_material(&s, &grey);
+    add_cube(&s, (rt_vec3){NAN, 0, 0}, 0);
+    rt_renderer *r = NULL;
+    rt_error err;
+    cr_expect_eq(rt_renderer_create(&s, 1, &r, &err), RT_ERR_INVALID);
+    cr_expect(strstr(err.message, "not a finite number") != NULL, "%s", err.message);
+    s.meshes[0].origin = (rt_vec3){1e308, 0, 0};
+    rt_scene_add_sphere(&s, &(rt_sphere){{-1e308, 0, 0}, 1, 0});
+    cr_expect_eq(rt_renderer_create(&s, 1, &r, &err), RT_ERR_INVALID);
+    cr_expect(strstr(err.message, "relative to the render's origin") != NULL, "%s", err.message);
+    rt_scene_free(&s);
+}

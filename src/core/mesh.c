@@ -73,6 +73,10 @@ bool mesh_check(const rt_mesh *m, char *problem, size_t size)
         text_format(problem, size, "no triangles");
         return false;
     }
+    if (!isfinite(m->origin.x) || !isfinite(m->origin.y) || !isfinite(m->origin.z)) {
+        text_format(problem, size, "the translation is not a finite number");
+        return false;
+    }
     for (int v = 0; v < m->vertex_count; v++)
         for (int a = 0; a < 3; a++)
             if (!isfinite(m->positions[3 * (size_t)v + a]) ||

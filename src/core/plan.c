@@ -170,8 +170,8 @@ rt_status render_context_init(render_context *ctx, const rt_scene *scene, int th
         ctx->local = NULL;
         if (!finite) {
             text_format(err->message, RT_ERROR_SIZE,
-                        "scene: positions too far apart: a difference of two is not a finite "
-                        "number");
+                        "scene: a position relative to the render's origin is not a finite "
+                        "number (a mesh origin that is not, or coordinates near ±1e308)");
             return RT_ERR_INVALID;
         }
         text_format(err->message, RT_ERROR_SIZE, "scene: out of memory preparing the render");

@@ -14,7 +14,7 @@
  * two indices of every triangle so the winding still faces out. */
 void mesh_transform(rt_mesh *m, rt_vec3 scale, rt_vec3 rotate_degrees, rt_vec3 translate);
 
-/* Checks finite positions and normals, indices in range; on failure writes
+/* Checks a finite origin, finite positions and normals, indices in range; on failure writes
  * the problem (no file name) to `problem` and returns false. */
 bool mesh_check(const rt_mesh *m, char *problem, size_t size);
 
