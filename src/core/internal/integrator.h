@@ -12,8 +12,8 @@
 #include "scene.h"
 
 typedef struct render_context {
-    const rt_scene *scene; /* = local: the scene rebased to geometry.origin (plan.c) */
-    rt_scene *local;
+    const rt_scene *scene; /* = rebased: the scene relative to geometry.origin (scene_rebase.h) */
+    rt_scene *rebased;
     scene_geometry geometry;
     bool geometry_borrowed; /* during render_context_init with `reuse` */
     camera_frame camera;

@@ -1,0 +1,26 @@
+/* scene_rebase.h — the scene as the render sees it: positions relative to
+ * an origin chosen once (scene_rebase.c). */
+#ifndef RT_SCENE_REBASE_H
+#define RT_SCENE_REBASE_H
+
+#include <stdbool.h>
+
+#include "vec3.h"
+
+/* The origin of the render's coordinates: one of the objects' own points
+ * (sphere centres, plane points, first triangle vertices, mesh origins),
+ * the one nearest the middle of their bounds; (0, 0, 0) without objects.
+ * An input point, not a computed one, so every other input's difference to
+ * it is exact where they are close. It depends on the objects alone, never
+ * on the camera or the lights, so a view edit keeps it and
+ * rt_renderer_reset_view renders what a new renderer renders. */
+rt_vec3 scene_rebase_origin(const rt_scene *scene);
+
+/* A shallow copy of `scene` whose positions (camera, spheres, point
+ * lights, planes, triangles, mesh origins) are relative to `origin`;
+ * materials, textures and the mesh arrays stay the scene's. NULL when out
+ * of memory; *finite is false when a rebased coordinate is not finite. */
+rt_scene *scene_rebased(const rt_scene *scene, rt_vec3 origin, bool *finite);
+void scene_rebased_free(rt_scene *rebased);
+
+#endif
