@@ -115,7 +115,6 @@ typedef struct rt_triangle {
  * precision). normals and uvs are NULL or one per vertex. The scene owns
  * the arrays. */
 typedef struct rt_mesh {
-    rt_vec3 origin;    /* scene position of the positions' (0, 0, 0); zero for scene space */
     float *positions;  /* 3 per vertex, relative to origin */
     float *normals;    /* 3 per vertex, unit, or NULL (flat shading) */
     float *uvs;        /* 2 per vertex, or NULL */
@@ -123,6 +122,7 @@ typedef struct rt_mesh {
     int vertex_count;
     int triangle_count;
     int material;
+    rt_vec3 origin;    /* scene position of the positions' (0, 0, 0); zero: they are scene space */
 } rt_mesh;
 
 typedef enum rt_wrap {
