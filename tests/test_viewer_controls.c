@@ -76,15 +76,15 @@ Test(viewer_controls, light_keys_move_the_light_by_one_step)
     viewer_apply(&s, ACTION_LIGHT_Z_MINUS);
     cr_expect_eq(s.lights[0].position.z, 37.25);
     viewer_apply(&s, ACTION_LIGHT_BRIGHTER);
-    cr_expect_eq(s.lights[0].power.x, 125000.0);
+    cr_expect_eq(s.lights[0].emitted.x, 125000.0);
     viewer_apply(&s, ACTION_LIGHT_DIMMER);
     viewer_apply(&s, ACTION_LIGHT_DIMMER);
-    cr_expect_eq(s.lights[0].power.y, 80000.0);
+    cr_expect_eq(s.lights[0].emitted.y, 80000.0);
     /* The scene itself is the render thread's: the state holds a copy. */
     cr_expect_eq(scene.point_lights[0].position.x, -10.0);
     cr_expect_eq(viewer_apply(&s, ACTION_HOME) & EFFECT_SCENE, EFFECT_SCENE);
     cr_expect_eq(s.lights[0].position.x, -10.0);
-    cr_expect_eq(s.lights[0].power.z, 1e5);
+    cr_expect_eq(s.lights[0].emitted.z, 1e5);
     viewer_state_free(&s);
     rt_scene_free(&scene);
 }

@@ -124,10 +124,78 @@ Test(viewer_render_loop, a_light_edit_reaches_the_picture)
     expect_fresh_render(loop, &copy, 1);
     copy.point_lights[0].position.x += 30.0;
     copy.point_lights[0].power.y *= 2.0;
-    uint64_t g = render_loop_edit(loop, &copy.camera, copy.point_lights, 1);
-    wait_done(loop, g);
+    light_handle lights[1];
+    cr_assert_eq(light_handles_list(&copy, lights), 1);
+    uint64_t g = render_loop_edit(loop, &copy.camera, lights, 1);
+    st = wait_done(loop, g);
+    cr_expect_eq(st.sphere_resets, 0, "a point light is not geometry: the BVH stays");
     expect_fresh_render(loop, &copy, 1);
     render_loop_stop(loop);
+    rt_scene_free(&copy);
+}
+
+/* Moves and brightens the scene's first sphere light through the loop: the
+ * picture must equal a fresh render of the moved scene, so the spheres were
+ * re-placed (with a stale sphere BVH or stale light set-up it would not). */
+static void move_sphere_light(rt_scene *scene, rt_scene *copy, int spp)
+{
+    render_loop *loop;
+    rt_error err;
+    int count = light_handles_list(copy, NULL);
+    light_handle *lights = malloc(sizeof *lights * (size_t)count);
+    cr_assert(count > 0 && lights);
+    light_handles_list(copy, lights);
+    int sphere = -1;
+    for (int i = 0; i < count && sphere < 0; i++)
+        sphere = lights[i].kind == LIGHT_SPHERE ? i : -1;
+    cr_assert_geq(sphere, 0, "the scene has a sphere light");
+    cr_assert_eq(render_loop_start(scene, 2, NULL, NULL, &loop, &err), RT_OK, "%s", err.message);
+    wait_done(loop, 0);
+    lights[sphere].position.x += 12.0;
+    lights[sphere].position.y -= 5.0;
+    lights[sphere].emitted.x *= 1.5;
+    uint64_t g = render_loop_edit(loop, &copy->camera, lights, count);
+    render_loop_status st = wait_done(loop, g);
+    cr_expect_eq(st.sphere_resets, 1, "the moved sphere was re-placed");
+    cr_expect_eq(light_handles_apply(copy, lights, count), true);
+    expect_fresh_render(loop, copy, spp);
+    /* Only brighter: no sphere moves, the geometry stays. */
+    lights[sphere].emitted.y *= 2.0;
+    g = render_loop_edit(loop, &copy->camera, lights, count);
+    st = wait_done(loop, g);
+    cr_expect_eq(st.sphere_resets, 1);
+    cr_expect_eq(light_handles_apply(copy, lights, count), false);
+    expect_fresh_render(loop, copy, spp);
+    render_loop_stop(loop);
+    free(lights);
+}
+
+Test(viewer_render_loop, a_moved_sphere_light_reaches_the_picture)
+{
+    rt_scene scene, copy;
+    load(&scene, "scenes/cornell.json", 24, 16, 4);
+    load(&copy, "scenes/cornell.json", 24, 16, 4);
+    move_sphere_light(&scene, &copy, 4);
+    rt_scene_free(&copy);
+}
+
+/* Enough spheres for the core to put them in a BVH: the move must rebuild it. */
+static void add_small_spheres(rt_scene *scene)
+{
+    for (int i = 0; i < 60; i++) {
+        rt_sphere s = {{-20.0 + (i % 10) * 4.0, -8.0 + (i / 10) * 2.5, -20.0}, 1.0, 0};
+        cr_assert_geq(rt_scene_add_sphere(scene, &s), 0);
+    }
+}
+
+Test(viewer_render_loop, a_moved_sphere_light_among_many_spheres_reaches_the_picture)
+{
+    rt_scene scene, copy;
+    load(&scene, "scenes/cornell.json", 24, 16, 2);
+    load(&copy, "scenes/cornell.json", 24, 16, 2);
+    add_small_spheres(&scene);
+    add_small_spheres(&copy);
+    move_sphere_light(&scene, &copy, 2);
     rt_scene_free(&copy);
 }
 

@@ -535,6 +535,15 @@ rt_status rt_renderer_reset(rt_renderer *r, rt_error *err) { return reset(r, fal
 
 rt_status rt_renderer_reset_view(rt_renderer *r, rt_error *err) { return reset(r, true, err); }
 
+rt_status rt_renderer_reset_spheres(rt_renderer *r, rt_error *err)
+{
+    if (r->scene->sphere_count != r->ctx.geometry.sphere_count)
+        return reset(r, false, err);
+    /* Before the context is rebuilt: its origin caches query the geometry. */
+    scene_geometry_rebuild_spheres(&r->ctx.geometry, r->threads);
+    return reset(r, true, err);
+}
+
 void rt_renderer_clear(rt_renderer *r)
 {
     clear_accumulation(r);

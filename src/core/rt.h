@@ -338,6 +338,11 @@ rt_status rt_renderer_reset(rt_renderer *renderer, rt_error *err);
  * structure is kept, so it costs microseconds even for a big mesh. */
 rt_status rt_renderer_reset_view(rt_renderer *renderer, rt_error *err);
 
+/* Like rt_renderer_reset_view, for edits that also move or resize spheres
+ * (a sphere light dragged in the viewer): only the spheres' acceleration
+ * structure is rebuilt, the triangles' and meshes' is kept. */
+rt_status rt_renderer_reset_spheres(rt_renderer *renderer, rt_error *err);
+
 /* Clears the accumulation only; the scene must be unchanged. */
 void rt_renderer_clear(rt_renderer *renderer);
 

@@ -172,6 +172,17 @@ static rt_status build_sphere_tree(scene_geometry *g, int threads)
     return status;
 }
 
+rt_status scene_geometry_rebuild_spheres(scene_geometry *g, int threads)
+{
+    bvh_free(&g->sphere_tree);
+    g->sphere_bvh = false; /* the linear loop is right whatever happens next */
+    g->spheres = g->scene->spheres;
+    g->sphere_count = g->scene->sphere_count;
+    if (g->sphere_count < SPHERE_BVH_THRESHOLD)
+        return RT_OK;
+    return build_sphere_tree(g, threads < 1 ? 1 : threads);
+}
+
 rt_status scene_geometry_build(scene_geometry *g, const rt_scene *scene, int threads)
 {
     return scene_geometry_build_with(g, scene, &(geometry_options){threads, 0, false});

@@ -36,7 +36,7 @@ static const binding bindings[] = {
     {GLFW_KEY_KP_ADD, ACTION_LIGHT_BRIGHTER, NULL, NULL},
     {GLFW_KEY_MINUS, ACTION_LIGHT_DIMMER, NULL, NULL},
     {GLFW_KEY_KP_SUBTRACT, ACTION_LIGHT_DIMMER, NULL, NULL},
-    {GLFW_KEY_TAB, ACTION_LIGHT_NEXT, "Tab", "select the next point light (or Ctrl+click it)"},
+    {GLFW_KEY_TAB, ACTION_LIGHT_NEXT, "Tab", "select the next light, point or sphere (or Ctrl+click it)"},
     {GLFW_KEY_RIGHT_BRACKET, ACTION_EXPOSURE_UP, "] / [", "exposure up / down by half a stop"},
     {GLFW_KEY_LEFT_BRACKET, ACTION_EXPOSURE_DOWN, NULL, NULL},
     {GLFW_KEY_R, ACTION_RESTART, "R", "restart the accumulation"},
@@ -79,18 +79,17 @@ bool viewer_state_init(viewer_state *state, const rt_scene *scene, double light_
                        float exposure)
 {
     memset(state, 0, sizeof *state);
-    size_t bytes = sizeof(rt_point_light) * (size_t)(scene->point_light_count + 1);
+    int count = light_handles_list(scene, NULL);
+    size_t bytes = sizeof(light_handle) * (size_t)(count + 1);
     state->lights = malloc(bytes);
     state->home_lights = malloc(bytes);
     if (!state->lights || !state->home_lights) {
         viewer_state_free(state);
         return false;
     }
-    if (scene->point_light_count > 0) {
-        memcpy(state->lights, scene->point_lights, bytes - sizeof(rt_point_light));
-        memcpy(state->home_lights, scene->point_lights, bytes - sizeof(rt_point_light));
-    }
-    state->light_count = scene->point_light_count;
+    light_handles_list(scene, state->lights);
+    light_handles_list(scene, state->home_lights);
+    state->light_count = count;
     state->camera = state->home_camera = scene->camera;
     state->exposure = exposure;
     double distance = view_distance(&scene->camera);
@@ -118,14 +117,27 @@ static unsigned move_light(viewer_state *state, double dx, double dy, double dz)
     return EFFECT_SCENE | EFFECT_LIGHT;
 }
 
+static void scale_vec3(rt_vec3 *v, double factor)
+{
+    v->x *= factor;
+    v->y *= factor;
+    v->z *= factor;
+}
+
+/* A sphere light whose material other spheres share (only where
+ * light_handles_own_materials hit the material limit) brightens with them:
+ * the handles stay equal to the one material they all write. */
 static unsigned scale_light(viewer_state *state, double factor)
 {
     if (state->light_count == 0)
         return EFFECT_NO_LIGHT;
-    rt_vec3 *power = &state->lights[state->selected].power;
-    power->x *= factor;
-    power->y *= factor;
-    power->z *= factor;
+    const light_handle *chosen = &state->lights[state->selected];
+    for (int i = 0; i < state->light_count; i++) {
+        light_handle *l = &state->lights[i];
+        if (i == state->selected ||
+            (l->kind == chosen->kind && l->material >= 0 && l->material == chosen->material))
+            scale_vec3(&l->emitted, factor);
+    }
     return EFFECT_SCENE | EFFECT_LIGHT;
 }
 
@@ -134,7 +146,7 @@ static unsigned go_home(viewer_state *state)
     state->camera = state->home_camera;
     if (state->light_count > 0)
         memcpy(state->lights, state->home_lights,
-               sizeof(rt_point_light) * (size_t)state->light_count);
+               sizeof(light_handle) * (size_t)state->light_count);
     return EFFECT_SCENE | (state->light_count ? EFFECT_LIGHT : 0u);
 }
 
@@ -206,18 +218,41 @@ unsigned viewer_scroll(viewer_state *state, double steps)
     return state->camera.fov != before ? EFFECT_SCENE : 0;
 }
 
+/* A sphere light's radius as seen in the image, in pixels (0 for a point). */
+static double projected_radius(const rt_camera *camera, int width, int height,
+                               const light_handle *l, double x, double y)
+{
+    if (!(l->radius > 0.0))
+        return 0.0;
+    double length = sqrt(camera->up.x * camera->up.x + camera->up.y * camera->up.y +
+                         camera->up.z * camera->up.z);
+    if (!(length > 0.0))
+        return 0.0;
+    double s = l->radius / length, ex, ey;
+    rt_vec3 edge = {l->position.x + camera->up.x * s, l->position.y + camera->up.y * s,
+                    l->position.z + camera->up.z * s};
+    if (!view_project(camera, width, height, edge, &ex, &ey))
+        return 0.0;
+    return sqrt((ex - x) * (ex - x) + (ey - y) * (ey - y));
+}
+
 unsigned viewer_pick_light(viewer_state *state, int width, int height, double x, double y,
                            double radius)
 {
     int best = -1;
-    double best_d2 = radius * radius;
+    double best_d = radius;
     for (int i = 0; i < state->light_count; i++) {
+        const light_handle *l = &state->lights[i];
         double px, py;
-        if (!view_project(&state->camera, width, height, state->lights[i].position, &px, &py))
+        if (!view_project(&state->camera, width, height, l->position, &px, &py))
             continue;
-        double d2 = (px - x) * (px - x) + (py - y) * (py - y);
-        if (d2 <= best_d2) {
-            best_d2 = d2;
+        /* Distance to the light's outline, 0 inside it. */
+        double d = sqrt((px - x) * (px - x) + (py - y) * (py - y)) -
+                   projected_radius(&state->camera, width, height, l, px, py);
+        if (d < 0.0)
+            d = 0.0;
+        if (d <= best_d) {
+            best_d = d;
             best = i;
         }
     }

@@ -7,6 +7,7 @@
 #include <stdio.h>
 
 #include "../core/rt.h"
+#include "light_handle.h"
 
 typedef enum viewer_action {
     ACTION_NONE,
@@ -50,7 +51,7 @@ enum {
 
 typedef struct viewer_state {
     rt_camera camera;
-    rt_point_light *lights; /* the scene's point lights as edited */
+    light_handle *lights;   /* every light of the scene as edited, in Tab order */
     int light_count;
     int selected;           /* index into lights */
     float exposure;
@@ -59,10 +60,10 @@ typedef struct viewer_state {
     bool paused;
 
     rt_camera home_camera;  /* what the scene file said, for ACTION_HOME */
-    rt_point_light *home_lights;
+    light_handle *home_lights;
 } viewer_state;
 
-/* Copies the scene's camera and point lights. light_step ≤ 0 picks 5 % of
+/* Copies the scene's camera and lights (light_handles_list). light_step ≤ 0 picks 5 % of
  * the view distance. False when out of memory. */
 bool viewer_state_init(viewer_state *state, const rt_scene *scene, double light_step,
                        float exposure);
@@ -83,8 +84,9 @@ unsigned viewer_drag(viewer_state *state, double dx, double dy, bool look);
 /* Scroll wheel: zoom (field of view). */
 unsigned viewer_scroll(viewer_state *state, double steps);
 
-/* Mouse picking: selects the light that projects nearest to image position
- * (x, y) of a width×height image, if one lies within `radius` pixels. */
+/* Mouse picking: selects the light whose centre projects nearest to image
+ * position (x, y) of a width×height image, if one lies within `radius`
+ * pixels of it or of a sphere light's outline. */
 unsigned viewer_pick_light(viewer_state *state, int width, int height, double x, double y,
                            double radius);
 

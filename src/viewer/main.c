@@ -37,6 +37,7 @@ typedef struct app {
 
     bool held[ACTION_COUNT], tapped[ACTION_COUNT];
     bool drag_orbit, drag_look;
+    bool refocus; /* the focus went with an unmap: take it back when shown */
     bool camera_moved; /* a fly key or a drag ended: print the camera once */
     double cursor_x, cursor_y;
     viewport last_viewport;
@@ -87,10 +88,11 @@ static void post_scene(app *a)
 
 static void print_light(const app *a)
 {
-    const rt_point_light *l = &a->state.lights[a->state.selected];
-    printf("rtview: light %d of %d at (%g, %g, %g), power (%g, %g, %g) W\n", a->state.selected + 1,
-           a->state.light_count, l->position.x, l->position.y, l->position.z, l->power.x,
-           l->power.y, l->power.z);
+    const light_handle *l = &a->state.lights[a->state.selected];
+    rt_vec3 power = light_handle_power(l);
+    printf("rtview: light %d of %d (%s) at (%g, %g, %g), power (%g, %g, %g) W\n",
+           a->state.selected + 1, a->state.light_count, light_handle_kind_name(l), l->position.x,
+           l->position.y, l->position.z, power.x, power.y, power.z);
 }
 
 /* Printed when a camera move ends, so a view can be copied into a scene file. */
@@ -105,7 +107,7 @@ static void print_camera(const app *a)
 static void take_screenshot(app *a)
 {
     if (!a->have_image) {
-        printf("rtview: nothing on screen yet, no screenshot\n");
+        fprintf(stderr, "rtview: no screenshot: the first picture is not on screen yet\n");
         return;
     }
     screenshot_radiance(a->rgba, a->rgb, (size_t)a->width * a->height);
@@ -134,7 +136,7 @@ static void apply_effects(app *a, unsigned effects)
     if (effects & EFFECT_LIGHT)
         print_light(a);
     if (effects & EFFECT_NO_LIGHT)
-        printf("rtview: this scene has no point light to move\n");
+        printf("rtview: this scene has no light to move (no point light, no emissive sphere)\n");
     if (effects & EFFECT_DISPLAY) {
         printf("rtview: exposure %g\n", a->state.exposure);
         a->redraw = true;
@@ -215,6 +217,32 @@ static void on_scroll(GLFWwindow *window, double dx, double dy)
     unsigned effects = viewer_scroll(&a->state, dy);
     a->camera_moved = a->camera_moved || effects != 0;
     apply_effects(a, effects);
+}
+
+/* Unmapping a window (a minimise) moves the keyboard focus elsewhere, and
+ * without a window manager nobody gives it back when the window is mapped
+ * again. Keys sent to it then arrive through XSendEvent (xdotool does that
+ * for an unfocused window) with time 0, and GLFW 3.3's filter of the
+ * presses XIM duplicates drops every such press of a key it has seen
+ * before with a real time stamp: S (pressed before) is lost, P or ] (not
+ * pressed yet) pass. So the window takes the focus back when it is shown
+ * again, as a window manager restoring it would. */
+static void on_focus(GLFWwindow *window, int focused)
+{
+    app *a = glfwGetWindowUserPointer(window);
+    if (!focused && !glfwGetWindowAttrib(window, GLFW_VISIBLE))
+        a->refocus = true;
+}
+
+static void refocus_when_shown(app *a)
+{
+    if (!a->refocus || !glfwGetWindowAttrib(a->window, GLFW_VISIBLE))
+        return;
+    a->refocus = false;
+    if (!glfwGetWindowAttrib(a->window, GLFW_FOCUSED)) {
+        printf("rtview: shown again: taking back the keyboard focus\n");
+        glfwFocusWindow(a->window);
+    }
 }
 
 static void on_refresh(GLFWwindow *window)
@@ -331,6 +359,7 @@ static void frame(app *a)
 {
     double frame_start = glfwGetTime();
     glfwPollEvents();
+    refocus_when_shown(a);
     bool moving = fly(a, frame_start) || a->drag_orbit || a->drag_look;
     if (a->camera_moved && !moving) {
         print_camera(a);
@@ -394,6 +423,12 @@ static void print_stats(app *a)
                a->latency_count, a->latencies[a->latency_count / 2] * 1e3,
                a->latencies[a->latency_count - 1] * 1e3);
     }
+    if (st.view_resets > 0)
+        printf("stats: edits that left the spheres in place: %d, reset %.2f ms each\n",
+               st.view_resets, st.view_reset_seconds * 1e3 / st.view_resets);
+    if (st.sphere_resets > 0)
+        printf("stats: edits that moved a sphere light: %d, reset %.2f ms each\n",
+               st.sphere_resets, st.sphere_reset_seconds * 1e3 / st.sphere_resets);
     printf("stats: refining: %.3g samples/s (%llu samples in %.2f s of passes)\n",
            st.refine_seconds > 0 ? (double)st.refine_samples / st.refine_seconds : 0.0,
            (unsigned long long)st.refine_samples, st.refine_seconds);
@@ -497,6 +532,7 @@ static bool open_window(app *a)
     glfwSetCursorPosCallback(a->window, on_cursor);
     glfwSetScrollCallback(a->window, on_scroll);
     glfwSetWindowRefreshCallback(a->window, on_refresh);
+    glfwSetWindowFocusCallback(a->window, on_focus);
     size_window(a);
     a->period = a->options.fps > 0.0 ? 1.0 / a->options.fps : refresh_period();
     return true;
@@ -548,6 +584,10 @@ static int start(app *a)
         rt_scene_free(&scene);
         return VIEWER_EXIT_BAD_INPUT;
     }
+    int shared = light_handles_own_materials(&scene);
+    if (shared > 0)
+        fprintf(stderr, "rtview: %d sphere lights share a material with other objects (too many "
+                        "materials to copy): +/- brightens those objects with them\n", shared);
     a->width = scene.width;
     a->height = scene.height;
     size_t pixels = (size_t)a->width * a->height;

@@ -44,7 +44,8 @@ struct render_loop {
     uint64_t copied_updates; /* status.updates as of the main thread's last copy */
     uint64_t preview_updates; /* status.updates when the last preview was published */
     rt_camera camera;       /* the posted edit */
-    rt_point_light *lights;
+    light_handle *lights;   /* light_handles_list of the scene, as posted */
+    int light_count;
     render_loop_status status;
 };
 
@@ -61,13 +62,12 @@ static void notify(render_loop *l)
         l->wake(l->wake_arg);
 }
 
-/* Render thread, lock held: copies the posted edit into the scene. */
-static uint64_t take_edit(render_loop *l)
+/* Render thread, lock held: copies the posted edit into the scene; *moved
+ * tells whether a sphere moved with it. */
+static uint64_t take_edit(render_loop *l, bool *moved)
 {
     l->scene.camera = l->camera;
-    if (l->scene.point_light_count > 0)
-        memcpy(l->scene.point_lights, l->lights,
-               sizeof *l->lights * (size_t)l->scene.point_light_count);
+    *moved = light_handles_apply(&l->scene, l->lights, l->light_count);
     l->edit_pending = false;
     l->status.busy = true;
     return l->status.posted;
@@ -75,15 +75,20 @@ static uint64_t take_edit(render_loop *l)
 
 /* Render thread, lock not held: reset and preview under display_lock, then
  * publish the new generation. */
-static void start_accumulation(render_loop *l, uint64_t generation)
+static void start_accumulation(render_loop *l, uint64_t generation, bool moved)
 {
     pthread_mutex_lock(&l->display_lock);
     rt_error err;
-    /* Viewer edits move the camera and lights, never objects: the BVH stays. */
-    rt_status status = rt_renderer_reset_view(l->renderer, &err);
+    /* Viewer edits move the camera and lights. A sphere light is an object:
+     * when one moved, the spheres are re-placed, but the triangles' BVH (the
+     * bunny's 70k triangles take 120 ms to rebuild) always stays. */
+    double start = now_seconds();
+    rt_status status = moved ? rt_renderer_reset_spheres(l->renderer, &err)
+                             : rt_renderer_reset_view(l->renderer, &err);
+    double reset_seconds = now_seconds() - start;
     if (status != RT_OK)
         fprintf(stderr, "rtview: %s\n", err.message);
-    double start = now_seconds();
+    start = now_seconds();
     rt_renderer_render_preview(l->renderer, l->preview_block);
     double seconds = now_seconds() - start;
     if (seconds > PREVIEW_SECONDS_HIGH && l->preview_block < PREVIEW_BLOCK_MAX)
@@ -103,6 +108,13 @@ static void start_accumulation(render_loop *l, uint64_t generation)
     l->status.busy = false;
     l->status.mrays_per_second = 0.0;
     l->status.accumulate_seconds = 0.0;
+    if (moved) {
+        l->status.sphere_resets++;
+        l->status.sphere_reset_seconds += reset_seconds;
+    } else {
+        l->status.view_resets++;
+        l->status.view_reset_seconds += reset_seconds;
+    }
     l->preview_updates = ++l->status.updates;
     pthread_mutex_unlock(&l->lock);
     pthread_mutex_unlock(&l->display_lock);
@@ -175,9 +187,10 @@ static void *run(void *arg)
         if (l->edit_pending && hold_preview(l, ready))
             continue;
         if (l->edit_pending) {
-            uint64_t generation = take_edit(l);
+            bool moved;
+            uint64_t generation = take_edit(l, &moved);
             pthread_mutex_unlock(&l->lock);
-            start_accumulation(l, generation);
+            start_accumulation(l, generation, moved);
             ready = now_seconds(); /* the preview's */
             notify(l);
             pthread_mutex_lock(&l->lock);
@@ -197,8 +210,8 @@ rt_status render_loop_start(rt_scene *scene, int threads, render_loop_wake_fn wa
 {
     *out = NULL;
     render_loop *l = calloc(1, sizeof *l);
-    rt_point_light *lights =
-        malloc(sizeof *lights * (size_t)(scene->point_light_count + 1));
+    int light_count = light_handles_list(scene, NULL);
+    light_handle *lights = malloc(sizeof *lights * (size_t)(light_count + 1));
     if (!l || !lights) {
         free(l);
         free(lights);
@@ -207,6 +220,7 @@ rt_status render_loop_start(rt_scene *scene, int threads, render_loop_wake_fn wa
     }
     l->scene = *scene; /* ownership moves: the caller's copy must not be freed */
     l->lights = lights;
+    l->light_count = light_count;
     rt_status status = rt_renderer_create(&l->scene, threads, &l->renderer, err);
     if (status != RT_OK) {
         free(lights);
@@ -218,9 +232,7 @@ rt_status render_loop_start(rt_scene *scene, int threads, render_loop_wake_fn wa
     l->wake_arg = wake_arg;
     l->preview_block = PREVIEW_BLOCK_START;
     l->camera = l->scene.camera;
-    if (l->scene.point_light_count > 0)
-        memcpy(l->lights, l->scene.point_lights,
-               sizeof *lights * (size_t)l->scene.point_light_count);
+    light_handles_list(&l->scene, l->lights);
     l->edit_pending = true; /* generation 0: the scene as loaded */
     pthread_mutex_init(&l->lock, NULL);
     pthread_mutex_init(&l->display_lock, NULL);
@@ -274,13 +286,13 @@ static uint64_t post(render_loop *l)
     return generation;
 }
 
-uint64_t render_loop_edit(render_loop *l, const rt_camera *camera, const rt_point_light *lights,
+uint64_t render_loop_edit(render_loop *l, const rt_camera *camera, const light_handle *lights,
                           int light_count)
 {
     pthread_mutex_lock(&l->lock);
     l->camera = *camera;
-    if (light_count > l->scene.point_light_count)
-        light_count = l->scene.point_light_count;
+    if (light_count > l->light_count)
+        light_count = l->light_count;
     if (light_count > 0)
         memcpy(l->lights, lights, sizeof *lights * (size_t)light_count);
     uint64_t generation = post(l);

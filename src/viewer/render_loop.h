@@ -1,5 +1,5 @@
 /* render_loop.h — the viewer's render thread. It owns the scene and the
- * renderer; the main thread posts edits (camera, point lights) and reads the
+ * renderer; the main thread posts edits (camera, lights) and reads the
  * display buffer, and never waits for a tile:
  *   - an edit cancels the running pass; the thread copies the edit into its
  *     scene, resets the renderer and renders a reduced-resolution preview,
@@ -10,6 +10,7 @@
 #define RT_VIEWER_RENDER_LOOP_H
 
 #include "../core/rt.h"
+#include "light_handle.h"
 
 typedef struct render_loop render_loop;
 
@@ -30,6 +31,10 @@ typedef struct render_loop_status {
     double refine_seconds;    /* time spent in full passes since the start */
     uint64_t refine_samples;  /* camera samples those passes added */
     double accumulate_seconds; /* time spent on the current accumulation */
+    int sphere_resets;         /* edits that moved a sphere light (rt_renderer_reset_spheres) */
+    double sphere_reset_seconds; /* their reset time, summed */
+    int view_resets;           /* the other edits (rt_renderer_reset_view) */
+    double view_reset_seconds;
 } render_loop_status;
 
 /* Takes ownership of *scene (freed by render_loop_stop) and starts the
@@ -43,10 +48,13 @@ void render_loop_stop(render_loop *loop);
 int render_loop_width(const render_loop *loop);
 int render_loop_height(const render_loop *loop);
 
-/* Posts a new camera and new point lights (light_count must be the scene's).
- * Returns the edit's generation. */
+/* Posts a new camera and new lights: light_handles_list of the scene as
+ * loaded, edited (at most that many are taken). The thread writes them into
+ * its scene; when a sphere light moved it re-places the spheres
+ * (rt_renderer_reset_spheres), else it keeps all the geometry
+ * (rt_renderer_reset_view). Returns the edit's generation. */
 uint64_t render_loop_edit(render_loop *loop, const rt_camera *camera,
-                          const rt_point_light *lights, int light_count);
+                          const light_handle *lights, int light_count);
 
 /* Restarts the accumulation with the current scene; returns its generation. */
 uint64_t render_loop_restart(render_loop *loop);
