@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
 # tests/window/run.sh BUILD_DIR — rtview in a real window under Xvfb, driven
-# with xdotool like a user: wait until the test scene is refined, press S,
-# move the light 4 steps toward +x with L, press S, resize the window, press
-# S, press Esc. Then check that the screenshots exist, equal `rt render` of
-# the same camera, light and samples, and that the right side (where the
-# light went) got brighter. In CI (CI=true) a missing Xvfb/xdotool fails;
-# elsewhere it skips, saying so. Ends with "N passed, N failed".
+# with xdotool like a user. Session 1 (scene.json, a point light): wait until
+# refined, press S, move the light 4 steps toward +x with L, press S, resize
+# the window, press S, unmap and map the window (a minimise without a window
+# manager) and press S through `xdotool key --window` (what failed before
+# rtview took the focus back), press Esc. Session 2 (sphere.json, the same
+# scene lit by a sphere light): S, L×4, S, Esc. Then check that the
+# screenshots exist, equal `rt render` of the same camera, light and
+# samples, and that the right side (where the light went) got brighter. In
+# CI (CI=true) a missing Xvfb/xdotool fails; elsewhere it skips, saying so.
+# Ends with "N passed, N failed".
 set -uo pipefail
 BUILD=${1:-build}
 HERE=$(cd "$(dirname "$0")" && pwd)
@@ -50,12 +54,16 @@ for _ in $(seq 100); do [ -s "$WORK/display" ] && break; sleep 0.05; done
 export DISPLAY=:$(cat "$WORK/display") LIBGL_ALWAYS_SOFTWARE=1
 
 LOG=$WORK/rtview.log
-mkdir -p "$WORK/shots"
-cp "$HERE/scene.json" "$WORK/scene.json"
+mkdir -p "$WORK/shots" "$WORK/sphere_shots"
+cp "$HERE/scene.json" "$HERE/sphere.json" "$WORK/"
 sed 's/"position": \[-20, 15, 15\]/"position": [0, 15, 15]/' "$HERE/scene.json" >"$WORK/moved.json"
+sed 's/"center": \[-20, 15, 15\]/"center": [0, 15, 15]/' "$HERE/sphere.json" >"$WORK/sphere_moved.json"
 cd "$WORK"
-"$RTVIEW" scene.json --threads 2 --light-step 5 --shots shots >"$LOG" 2>&1 &
-VIEW_PID=$!
+start_view() { # start_view SCENE SHOTS LOG
+    LOG=$3
+    "$RTVIEW" "$1" --threads 2 --light-step 5 --shots "$2" >"$LOG" 2>&1 &
+    VIEW_PID=$!
+}
 
 # wait_for PATTERN COUNT: until the log has COUNT lines matching (20 s at most).
 wait_for() {
@@ -67,31 +75,68 @@ wait_for() {
     echo "window test: timed out waiting for '$1' x$2; log:"; cat "$LOG"; return 1
 }
 keys() { xdotool windowfocus --sync "$WINDOW" && xdotool key --delay 30 "$@"; }
+find_window() {
+    WINDOW=$(xdotool search --sync --pid "$VIEW_PID" --name '^rtview' | head -1)
+    [ -n "$WINDOW" ] || { echo "window test: no rtview window"; return 1; }
+}
+quit_view() { # Esc, then the exit status (still up after 5 s: killed, 1)
+    keys Escape
+    for _ in $(seq 100); do kill -0 "$VIEW_PID" 2>/dev/null || break; sleep 0.05; done
+    kill -0 "$VIEW_PID" 2>/dev/null && kill "$VIEW_PID"
+    wait "$VIEW_PID"
+    VIEW_STATUS=$?
+    VIEW_PID=
+}
+stop_view() { # after a failed session: rtview may still be up
+    [ -n "$VIEW_PID" ] || return 0
+    kill "$VIEW_PID" 2>/dev/null; wait "$VIEW_PID"; VIEW_STATUS=killed VIEW_PID=
+}
+
+# Without a window manager nobody gives the focus back after an unmap; the
+# keys below go through XSendEvent unless rtview has taken it back itself.
+unmap_map_and_shoot() {
+    xdotool windowunmap --sync "$WINDOW" && sleep 0.3 && xdotool windowmap --sync "$WINDOW" || return 1
+    for _ in $(seq 100); do [ "$(xdotool getwindowfocus)" = "$WINDOW" ] && break; sleep 0.05; done
+    FOCUS_BACK=$([ "$(xdotool getwindowfocus)" = "$WINDOW" ] && echo yes || echo no)
+    xdotool key --window "$WINDOW" s && wait_for '^rtview: saved ' 4
+}
 
 run_session() {
     wait_for '^rtview: done: 16 spp' 1 || return 1
-    WINDOW=$(xdotool search --sync --name '^rtview' | head -1)
-    [ -n "$WINDOW" ] || { echo "window test: no rtview window"; return 1; }
+    find_window || return 1
     TITLE=$(xdotool getwindowname "$WINDOW")
     echo "window title: $TITLE"
     keys s && wait_for '^rtview: saved ' 1 || return 1
-    keys l l l l && wait_for 'light 1 of 1 at (0, 15, 15)' 1 || return 1
+    keys l l l l && wait_for 'light 1 of 1 (point light) at (0, 15, 15)' 1 || return 1
     wait_for '^rtview: done: 16 spp' 2 || return 1
     keys s && wait_for '^rtview: saved ' 2 || return 1
     xdotool windowsize --sync "$WINDOW" 300 150 2>/dev/null || xdotool windowsize "$WINDOW" 300 150
     sleep 0.3
     keys s && wait_for '^rtview: saved ' 3 || return 1
-    keys Escape
-    for _ in $(seq 100); do kill -0 "$VIEW_PID" 2>/dev/null || break; sleep 0.05; done
+    unmap_map_and_shoot || return 1
+    quit_view
 }
-check "rtview runs the session (refine, S, L×4, S, resize, S, Esc)" run_session
+start_view scene.json shots "$WORK/rtview.log"
+check "rtview runs the session (refine, S, L×4, S, resize, S, unmap, map, S, Esc)" run_session
+stop_view
 check "title shows the samples, ms per frame and Mrays/s" \
     grep -q 'spp | .* ms/frame | .* Mrays/s' <<<"${TITLE:-}"
-kill -0 "$VIEW_PID" 2>/dev/null && kill "$VIEW_PID" # still up: the session failed
-wait "$VIEW_PID"
-status=$?
-VIEW_PID=
-check "rtview exits with status 0 on Esc" test "$status" = 0
+check "after an unmap and a map the window has the keyboard focus again" test "${FOCUS_BACK:-}" = yes
+check "rtview exits with status 0 on Esc" test "${VIEW_STATUS:-}" = 0
+
+run_sphere_session() {
+    wait_for '^rtview: done: 16 spp' 1 || return 1
+    find_window || return 1
+    keys s && wait_for '^rtview: saved ' 1 || return 1
+    keys l l l l && wait_for 'light 1 of 1 (sphere light) at (0, 15, 15)' 1 || return 1
+    wait_for '^rtview: done: 16 spp' 2 || return 1
+    keys s && wait_for '^rtview: saved ' 2 || return 1
+    quit_view
+}
+start_view sphere.json sphere_shots "$WORK/rtview-sphere.log"
+check "rtview moves a sphere light (refine, S, L×4, S, Esc)" run_sphere_session
+stop_view
+check "rtview exits with status 0 on Esc (sphere light)" test "${VIEW_STATUS:-}" = 0
 
 "$RT" render scene.json --threads 2 -q -o ref_before.png
 "$RT" render moved.json --threads 2 -q -o ref_after.png
@@ -106,8 +151,19 @@ check "moving the light toward +x brightens the right side" \
     "$COMPARE" brighter-right shots/screenshot-0001.png shots/screenshot-0002.png
 check "after a resize the screenshot is still the full-resolution picture" \
     "$COMPARE" same shots/screenshot-0003.png shots/screenshot-0002.png 0 0
+check "after an unmap and a map S still saves the same picture" \
+    "$COMPARE" same shots/screenshot-0004.png shots/screenshot-0002.png 0 0
 check "no temporary files left next to the screenshots" \
-    test "$(ls shots | grep -vc '^screenshot-000[123]\.png$')" = 0
+    test "$(ls shots sphere_shots | grep -v ':$' | grep -v '^$' | grep -vc '^screenshot-000[1234]\.png$')" = 0
+
+"$RT" render sphere.json --threads 2 -q -o ref_sphere_before.png
+"$RT" render sphere_moved.json --threads 2 -q -o ref_sphere_after.png
+check "sphere-light screenshot 1 equals rt render of the scene" \
+    "$COMPARE" same sphere_shots/screenshot-0001.png ref_sphere_before.png 1 0.1
+check "sphere-light screenshot 2 equals rt render with the sphere moved to x = 0" \
+    "$COMPARE" same sphere_shots/screenshot-0002.png ref_sphere_after.png 1 0.1
+check "moving the sphere light toward +x brightens the right side" \
+    "$COMPARE" brighter-right sphere_shots/screenshot-0001.png sphere_shots/screenshot-0002.png
 
 echo "window test: $passed passed, $failed failed"
 [ "$failed" = 0 ]
