@@ -243,3 +243,176 @@ Test(viewer_controls, projection_inverts_the_camera_ray)
     double x, y;
     cr_expect(!view_project(&camera, 320, 240, (rt_vec3){3, -2, 50}, &x, &y), "behind");
 }
+
+/* ---------------------------------------------------------------- light handles */
+
+static void load_file(rt_scene *scene, const char *path)
+{
+    rt_error err;
+    cr_assert_eq(rt_scene_load_file(scene, path, &err), RT_OK, "%s", err.message);
+}
+
+static bool same_vec3(rt_vec3 a, rt_vec3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+
+/* Cornell's sphere light plus two point lights: Tab goes through all
+ * three, point lights first, and a sphere light names its sphere. */
+static void load_mixed(rt_scene *scene)
+{
+    load_file(scene, "scenes/cornell.json");
+    rt_point_light a = {{5, 20, 10}, {100, 100, 100}}, b = {{-5, 20, 10}, {200, 200, 200}};
+    cr_assert_eq(rt_scene_add_point_light(scene, &a), 0);
+    cr_assert_eq(rt_scene_add_point_light(scene, &b), 1);
+}
+
+Test(viewer_controls, tab_goes_through_point_and_sphere_lights)
+{
+    rt_scene scene;
+    load_mixed(&scene);
+    viewer_state s;
+    cr_assert(viewer_state_init(&s, &scene, 0.0, 1.0f));
+    cr_assert_eq(s.light_count, 3, "two point lights and cornell's sphere light");
+    cr_expect_eq(s.lights[0].kind, LIGHT_POINT);
+    cr_expect_eq(s.lights[0].index, 0);
+    cr_expect_eq(s.lights[1].kind, LIGHT_POINT);
+    cr_expect_eq(s.lights[1].index, 1);
+    cr_expect_eq(s.lights[2].kind, LIGHT_SPHERE);
+    cr_expect_eq(s.lights[2].index, 0, "a sphere light's spheres come first in the scene");
+    cr_expect_str_eq(light_handle_kind_name(&s.lights[2]), "sphere light");
+    cr_expect(light_handle_moves_geometry(&s.lights[2]));
+    cr_expect(!light_handle_moves_geometry(&s.lights[0]));
+    int order[4];
+    for (int i = 0; i < 4; i++) {
+        cr_expect_eq(viewer_apply(&s, ACTION_LIGHT_NEXT), EFFECT_LIGHT);
+        order[i] = s.selected;
+    }
+    cr_expect(order[0] == 1 && order[1] == 2 && order[2] == 0 && order[3] == 1,
+              "Tab order %d %d %d %d", order[0], order[1], order[2], order[3]);
+    viewer_state_free(&s);
+    rt_scene_free(&scene);
+}
+
+Test(viewer_controls, moving_a_sphere_light_moves_its_sphere_by_the_step)
+{
+    rt_scene scene;
+    load_file(&scene, "scenes/cornell.json");
+    viewer_state s;
+    cr_assert(viewer_state_init(&s, &scene, 2.5, 1.0f));
+    cr_assert_eq(s.light_count, 1, "cornell has one light: a sphere");
+    cr_expect_eq(s.lights[0].position.x, -10.0);
+    cr_expect_eq(viewer_apply(&s, ACTION_LIGHT_X_PLUS), EFFECT_SCENE | EFFECT_LIGHT);
+    viewer_apply(&s, ACTION_LIGHT_Y_MINUS);
+    viewer_apply(&s, ACTION_LIGHT_Z_MINUS);
+    viewer_apply(&s, ACTION_LIGHT_Z_MINUS);
+    rt_sphere before = scene.spheres[0];
+    cr_expect(light_handles_apply(&scene, s.lights, s.light_count), "a sphere moved");
+    cr_expect_eq(scene.spheres[0].center.x, before.center.x + 2.5);
+    cr_expect_eq(scene.spheres[0].center.y, before.center.y - 2.5);
+    cr_expect_eq(scene.spheres[0].center.z, before.center.z - 5.0);
+    cr_expect_eq(scene.spheres[0].radius, 4.0);
+    cr_expect(!light_handles_apply(&scene, s.lights, s.light_count), "written already");
+    viewer_state_free(&s);
+    rt_scene_free(&scene);
+}
+
+Test(viewer_controls, plus_and_minus_scale_a_sphere_lights_emission)
+{
+    rt_scene scene;
+    load_file(&scene, "scenes/cornell.json");
+    viewer_state s;
+    cr_assert(viewer_state_init(&s, &scene, 0.0, 1.0f));
+    int m = scene.spheres[0].material;
+    rt_vec3 emission = scene.materials[m].emission;
+    /* The file's power, 1.2e4 W, back from the radiance P/(4π²R²). */
+    cr_expect_float_eq(light_handle_power(&s.lights[0]).y, 12000.0, 1e-9);
+    cr_expect_eq(viewer_apply(&s, ACTION_LIGHT_BRIGHTER), EFFECT_SCENE | EFFECT_LIGHT);
+    viewer_apply(&s, ACTION_LIGHT_BRIGHTER);
+    light_handles_apply(&scene, s.lights, s.light_count);
+    cr_expect_eq(scene.materials[m].emission.x, emission.x * 1.25 * 1.25);
+    cr_expect_eq(scene.materials[m].emission.z, emission.z * 1.25 * 1.25);
+    cr_expect_float_eq(light_handle_power(&s.lights[0]).x, 18750.0, 1e-9);
+    viewer_apply(&s, ACTION_LIGHT_DIMMER);
+    viewer_apply(&s, ACTION_LIGHT_DIMMER);
+    light_handles_apply(&scene, s.lights, s.light_count);
+    cr_expect_float_eq(scene.materials[m].emission.y, emission.y, 1e-12 * emission.y);
+    viewer_state_free(&s);
+    rt_scene_free(&scene);
+}
+
+Test(viewer_controls, backspace_restores_every_light_of_the_file)
+{
+    rt_scene scene, file;
+    load_mixed(&scene);
+    load_mixed(&file);
+    viewer_state s;
+    cr_assert(viewer_state_init(&s, &scene, 0.0, 1.0f));
+    for (int i = 0; i < s.light_count; i++) {
+        viewer_apply(&s, ACTION_LIGHT_X_MINUS);
+        viewer_apply(&s, ACTION_LIGHT_BRIGHTER);
+        viewer_apply(&s, ACTION_LIGHT_NEXT);
+    }
+    light_handles_apply(&scene, s.lights, s.light_count);
+    cr_assert_neq(scene.spheres[0].center.x, file.spheres[0].center.x);
+    cr_expect_eq(viewer_apply(&s, ACTION_HOME), EFFECT_SCENE | EFFECT_LIGHT);
+    cr_expect(light_handles_apply(&scene, s.lights, s.light_count), "the sphere moves back");
+    cr_expect(same_vec3(scene.spheres[0].center, file.spheres[0].center));
+    for (int i = 0; i < 2; i++) {
+        cr_expect(same_vec3(scene.point_lights[i].position, file.point_lights[i].position));
+        cr_expect(same_vec3(scene.point_lights[i].power, file.point_lights[i].power));
+    }
+    for (int m = 0; m < scene.material_count; m++)
+        cr_expect(same_vec3(scene.materials[m].emission, file.materials[m].emission),
+                  "material %d", m);
+    viewer_state_free(&s);
+    rt_scene_free(&scene);
+    rt_scene_free(&file);
+}
+
+Test(viewer_controls, ctrl_click_picks_a_sphere_light_by_its_outline)
+{
+    rt_scene scene;
+    load_mixed(&scene);
+    viewer_state s;
+    cr_assert(viewer_state_init(&s, &scene, 0.0, 1.0f));
+    const light_handle *sphere = &s.lights[2];
+    double x, y, ex, ey;
+    cr_assert(view_project(&s.camera, 512, 512, sphere->position, &x, &y));
+    rt_vec3 top = {sphere->position.x, sphere->position.y + sphere->radius, sphere->position.z};
+    cr_assert(view_project(&s.camera, 512, 512, top, &ex, &ey));
+    double r = y - ey; /* the disc's radius on screen, about 38 pixels */
+    cr_assert_gt(r, 20.0);
+    /* Inside the disc, far from its centre: still the sphere. */
+    cr_expect_eq(viewer_pick_light(&s, 512, 512, x, y - 0.9 * r, 5.0), EFFECT_LIGHT);
+    cr_expect_eq(s.selected, 2);
+    /* 30 pixels outside the outline, with a 5-pixel radius: nothing. */
+    cr_expect_eq(viewer_pick_light(&s, 512, 512, x, y + r + 30.0, 5.0), 0u);
+    cr_expect_eq(s.selected, 2);
+    viewer_state_free(&s);
+    rt_scene_free(&scene);
+}
+
+Test(viewer_controls, sphere_lights_get_a_material_of_their_own)
+{
+    rt_scene scene;
+    load_file(&scene, "scenes/cornell.json");
+    rt_material glow = {.name = "glow", .type = RT_MATERIAL_DIFFUSE, .emission = {2, 2, 2}};
+    int m = rt_scene_add_material(&scene, &glow);
+    rt_sphere a = {{-30, 20, 0}, 2, m}, b = {{30, 20, 0}, 2, m};
+    int ia = rt_scene_add_sphere(&scene, &a), ib = rt_scene_add_sphere(&scene, &b);
+    int materials = scene.material_count;
+    cr_expect_eq(light_handles_own_materials(&scene), 0);
+    cr_expect_eq(scene.material_count, materials + 1, "one copy: the other keeps the original");
+    cr_expect_neq(scene.spheres[ia].material, scene.spheres[ib].material);
+    cr_expect_eq(scene.materials[scene.spheres[ib].material].emission.x, 2.0);
+    cr_expect_eq(light_handles_own_materials(&scene), 0);
+    cr_expect_eq(scene.material_count, materials + 1, "once is enough");
+    viewer_state s;
+    cr_assert(viewer_state_init(&s, &scene, 0.0, 1.0f));
+    cr_assert_eq(s.light_count, 3);
+    s.selected = 2;
+    viewer_apply(&s, ACTION_LIGHT_BRIGHTER);
+    light_handles_apply(&scene, s.lights, s.light_count);
+    cr_expect_eq(scene.materials[scene.spheres[ib].material].emission.x, 2.5);
+    cr_expect_eq(scene.materials[scene.spheres[ia].material].emission.x, 2.0, "only it");
+    viewer_state_free(&s);
+    rt_scene_free(&scene);
+}
