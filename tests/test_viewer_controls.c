@@ -1,6 +1,7 @@
-/* test_viewer_controls.c — src/viewer/controls.c and view.c: keys map to
- * the documented actions, and each action edits the camera, the lights or
- * the exposure by exactly what the controls promise. */
+/* test_viewer_controls.c — src/viewer/controls.c, light_handle.c and
+ * view.c: keys map to the documented actions, and each action edits the
+ * camera, the lights (point and sphere) or the exposure by exactly what the
+ * controls promise. */
 #include <criterion/criterion.h>
 #include <math.h>
 #include <string.h>
