@@ -17,7 +17,7 @@ typedef struct light_kind_ops {
     bool (*read)(const rt_scene *scene, int index, light_handle *out);
     /* Writes the handle back; true if an object changed. */
     bool (*write)(rt_scene *scene, const light_handle *light);
-    double watts_per_emitted; /* light_handle_power: emitted × this (× R² for spheres) */
+    rt_vec3 (*power)(const light_handle *light); /* in watts */
 } light_kind_ops;
 
 static bool same(rt_vec3 a, rt_vec3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
@@ -41,6 +41,8 @@ static bool point_write(rt_scene *scene, const light_handle *light)
     p->power = light->emitted;
     return false;
 }
+
+static rt_vec3 point_power(const light_handle *light) { return light->emitted; }
 
 /* ------------------------------------------------------------ sphere lights */
 
@@ -68,13 +70,19 @@ static bool sphere_write(rt_scene *scene, const light_handle *light)
     return moved;
 }
 
+/* The scene format's sphere power, from L = P / (4π² R²). */
+static rt_vec3 sphere_power(const light_handle *light)
+{
+    double f = 4.0 * M_PI * M_PI * light->radius * light->radius;
+    return (rt_vec3){light->emitted.x * f, light->emitted.y * f, light->emitted.z * f};
+}
+
 /* ------------------------------------------------------------ the table */
 
 static const light_kind_ops kinds[LIGHT_KIND_COUNT] = {
-    [LIGHT_POINT] = {"point light", false, point_slots, point_read, point_write, 1.0},
-    /* The scene format's sphere power: L = P / (4π² R²). */
+    [LIGHT_POINT] = {"point light", false, point_slots, point_read, point_write, point_power},
     [LIGHT_SPHERE] = {"sphere light", true, sphere_slots, sphere_read, sphere_write,
-                      4.0 * M_PI * M_PI},
+                      sphere_power},
 };
 
 int light_handles_list(const rt_scene *scene, light_handle *out)
@@ -101,11 +109,7 @@ bool light_handle_moves_geometry(const light_handle *light)
     return kinds[light->kind].moves_geometry;
 }
 
-rt_vec3 light_handle_power(const light_handle *light)
-{
-    double f = kinds[light->kind].watts_per_emitted * (light->radius > 0.0 ? light->radius * light->radius : 1.0);
-    return (rt_vec3){light->emitted.x * f, light->emitted.y * f, light->emitted.z * f};
-}
+rt_vec3 light_handle_power(const light_handle *light) { return kinds[light->kind].power(light); }
 
 bool light_handles_apply(rt_scene *scene, const light_handle *lights, int count)
 {
