@@ -1,6 +1,7 @@
-/* view.h — camera and light edits made by the viewer's controls: fly,
- * orbit, look around, zoom; move a point light and scale its power. Pure
- * geometry on the core's plain scene structs, tested without a window. */
+/* view.h — camera edits made by the viewer's controls: fly, orbit, look
+ * around, zoom, and where a point lands in the image (picking a light; the
+ * lights themselves are light_handle.h's). Pure geometry on the core's
+ * plain scene structs, tested without a window. */
 #ifndef RT_VIEWER_VIEW_H
 #define RT_VIEWER_VIEW_H
 
