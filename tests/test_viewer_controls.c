@@ -406,6 +406,8 @@ Test(viewer_controls, sphere_lights_get_a_material_of_their_own)
     cr_expect_eq(scene.materials[scene.spheres[ib].material].emission.x, 2.0);
     cr_expect_eq(light_handles_own_materials(&scene), 0);
     cr_expect_eq(scene.material_count, materials + 1, "once is enough");
+    rt_error err;
+    cr_expect_eq(rt_scene_validate(&scene, "scene", &err), RT_OK, "%s", err.message);
     viewer_state s;
     cr_assert(viewer_state_init(&s, &scene, 0.0, 1.0f));
     cr_assert_eq(s.light_count, 3);
