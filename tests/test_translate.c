@@ -286,7 +286,7 @@ Test(translate, path_traced_cornell_moved_by_1e6_converges_to_the_same_image)
     double *moved = render(&scene, SAMPLES);
     double mean_ref[REGIONS * REGIONS] = {0}, mean_other[REGIONS * REGIONS] = {0},
            mean_moved[REGIONS * REGIONS] = {0};
-    int identical = 0;
+    int identical = 0, within = 0;
     for (int p = 0; p < S * S; p++) {
         int region = (p / S) * REGIONS / S * REGIONS + (p % S) * REGIONS / S;
         for (int k = 0; k < 3; k++) {
@@ -295,7 +295,17 @@ Test(translate, path_traced_cornell_moved_by_1e6_converges_to_the_same_image)
             mean_moved[region] += moved[3 * p + k];
         }
         identical += memcmp(&ref[3 * p], &moved[3 * p], 3 * sizeof(double)) == 0;
+        bool close = true;
+        for (int k = 0; k < 3; k++)
+            close = close && fabs(moved[3 * p + k] - ref[3 * p + k]) <= 1e-6 * fabs(ref[3 * p + k]);
+        within += close;
     }
+    /* The same seed draws the same numbers, so away from a flipped decision
+     * (Russian roulette, a sample at an edge) every pixel is the unmoved one
+     * to rounding; shading from ray origins offset in proportion to the
+     * coordinates (main before the rebasing) moved most lit pixels by ~1e-5. */
+    cr_expect_geq(within, S * S * 99 / 100, "%d of %d pixels within 1e-6 of the unmoved render",
+                  within, S * S);
     /* The standard error of one region's mean: the two seeds' difference
      * has variance 2σ², averaged over the regions. */
     double spread = 0.0;
