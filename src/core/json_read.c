@@ -4,7 +4,6 @@
  * what was expected. */
 #include <math.h>
 #include <stdarg.h>
-#include <stdio.h>
 #include <string.h>
 
 #include "internal/scene_load.h"
@@ -16,17 +15,12 @@ rt_status json_fail(loader *ld, rt_status status, const char *path, const char *
     char detail[RT_ERROR_SIZE];
     va_list args;
     va_start(args, fmt);
-    vsnprintf(detail, sizeof detail, fmt, args);
+    text_vformat(detail, sizeof detail, fmt, args);
     va_end(args);
     if (path && path[0])
-        text_format(ld->err->message, RT_ERROR_SIZE, "%s: %s: %s", ld->name, path, detail);
+        rt_error_format(ld->err, "%s: %s: %s", ld->name, path, detail);
     else
-        text_format(ld->err->message, RT_ERROR_SIZE, "%s: %s", ld->name, detail);
-    /* Keys and strings from the file may hold control characters ("a\nb"):
-     * the message stays on one line. */
-    for (char *c = ld->err->message; *c; c++)
-        if ((unsigned char)*c < 0x20)
-            *c = '?';
+        rt_error_format(ld->err, "%s: %s", ld->name, detail);
     return status;
 }
 

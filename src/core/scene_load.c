@@ -21,10 +21,6 @@
 
 #define MAX_SCENE_FILE_BYTES (256L * 1024 * 1024)
 
-/* ------------------------------------------------------------ numbers */
-
-/* ------------------------------------------------------------ sections */
-
 static rt_status load_image(loader *ld, const cJSON *item)
 {
     static const char *const keys[] = {"width", "height", "comment", NULL};
@@ -212,47 +208,6 @@ static rt_status load_materials(loader *ld, const cJSON *item)
             json_child_path(path, "materials", ld->materials_by_name[i].name);
             return json_fail(ld, RT_ERR_INVALID, path, "duplicate material name");
         }
-    return RT_OK;
-}
-
-static int find_material(const loader *ld, const char *name)
-{
-    int lo = 0, hi = ld->material_names - 1;
-    while (lo <= hi) {
-        int mid = lo + (hi - lo) / 2;
-        int order = strcmp(ld->materials_by_name[mid].name, name);
-        if (order == 0)
-            return ld->materials_by_name[mid].index;
-        if (order < 0)
-            lo = mid + 1;
-        else
-            hi = mid - 1;
-    }
-    return -1;
-}
-
-rt_status material_reference(loader *ld, const cJSON *object, const char *path, int *out)
-{
-    const cJSON *item = cJSON_GetObjectItemCaseSensitive(object, "material");
-    char where[PATH_SIZE];
-    json_child_path(where, path, "material");
-    if (!item)
-        return json_fail(ld, RT_ERR_INVALID, where, "missing (required)");
-    if (!cJSON_IsString(item))
-        return json_fail(ld, RT_ERR_INVALID, where, "expected a material name, got %s",
-                         json_type_name(item));
-    int index = find_material(ld, item->valuestring);
-    if (index < 0) {
-        char names[200] = "";
-        for (int i = 0; i < ld->scene->material_count && i < 12; i++) {
-            size_t used = strlen(names);
-            text_format(names + used, sizeof names - used, "%s%s", i ? ", " : "",
-                        ld->scene->materials[i].name);
-        }
-        return json_fail(ld, RT_ERR_INVALID, where, "unknown material \"%.40s\" (defined: %s)",
-                         item->valuestring, ld->scene->material_count ? names : "none");
-    }
-    *out = index;
     return RT_OK;
 }
 

@@ -1,6 +1,8 @@
 /* scene_load_objects.c — the "objects" of a scene file: spheres, planes,
  * triangles and meshes (read through mesh_load.c), with their transforms,
- * each checked where it is read. */
+ * each checked where it is read. It needs of the rest of the loader only
+ * the loader's state (the scene, the file name, the sorted material
+ * names): scene_load.c calls into this file, never the other way. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -26,6 +28,48 @@ void scene_relative(const loader *ld, const char *file, char *out, size_t size)
         text_format(out, size, "%s", file);
     else
         text_format(out, size, "%.*s/%s", (int)(slash - ld->name), ld->name, file);
+}
+
+/* Materials by name: a binary search in the table load_materials sorted. */
+static int find_material(const loader *ld, const char *name)
+{
+    int lo = 0, hi = ld->material_names - 1;
+    while (lo <= hi) {
+        int mid = lo + (hi - lo) / 2;
+        int order = strcmp(ld->materials_by_name[mid].name, name);
+        if (order == 0)
+            return ld->materials_by_name[mid].index;
+        if (order < 0)
+            lo = mid + 1;
+        else
+            hi = mid - 1;
+    }
+    return -1;
+}
+
+static rt_status material_reference(loader *ld, const cJSON *object, const char *path, int *out)
+{
+    const cJSON *item = cJSON_GetObjectItemCaseSensitive(object, "material");
+    char where[PATH_SIZE];
+    json_child_path(where, path, "material");
+    if (!item)
+        return json_fail(ld, RT_ERR_INVALID, where, "missing (required)");
+    if (!cJSON_IsString(item))
+        return json_fail(ld, RT_ERR_INVALID, where, "expected a material name, got %s",
+                         json_type_name(item));
+    int index = find_material(ld, item->valuestring);
+    if (index < 0) {
+        char names[200] = "";
+        for (int i = 0; i < ld->scene->material_count && i < 12; i++) {
+            size_t used = strlen(names);
+            text_format(names + used, sizeof names - used, "%s%s", i ? ", " : "",
+                        ld->scene->materials[i].name);
+        }
+        return json_fail(ld, RT_ERR_INVALID, where, "unknown material \"%.40s\" (defined: %s)",
+                         item->valuestring, ld->scene->material_count ? names : "none");
+    }
+    *out = index;
+    return RT_OK;
 }
 
 static rt_status load_sphere_object(loader *ld, const cJSON *item, const char *path)

@@ -2,40 +2,26 @@
  * end edits one (a viewer moving the camera onto its look-at point, say). The
  * loader checks each value where it reads it; this checks what only the
  * whole scene can tell: the camera's frame, material references, sizes. */
-#include <stdarg.h>
-#include <stdio.h>
-
 #include "internal/vec3.h"
 #include "internal/text.h"
-
-static rt_status invalid(rt_error *err, const char *name, const char *fmt, ...)
-{
-    char detail[RT_ERROR_SIZE];
-    va_list args;
-    va_start(args, fmt);
-    vsnprintf(detail, sizeof detail, fmt, args);
-    va_end(args);
-    text_format(err->message, RT_ERROR_SIZE, "%s: %s", name, detail);
-    return RT_ERR_INVALID;
-}
 
 static rt_status validate_camera(const rt_camera *c, const char *name, rt_error *err)
 {
     if (!vec3_is_finite(c->position) || !vec3_is_finite(c->look_at) || !vec3_is_finite(c->up))
-        return invalid(err, name, "camera: position, look_at and up must be finite");
+        return rt_error_format(err, "%s: camera: position, look_at and up must be finite", name);
     if (!(c->fov > 0.0 && c->fov < 180.0))
-        return invalid(err, name, "camera.fov: expected degrees in (0, 180), got %g", c->fov);
+        return rt_error_format(err, "%s: camera.fov: expected degrees in (0, 180), got %g", name, c->fov);
     rt_vec3 view = vec3_sub(c->look_at, c->position);
     if (vec3_norm2(view) == 0.0 || !isfinite(vec3_norm2(view)))
-        return invalid(err, name, "camera.look_at: must differ from camera.position");
+        return rt_error_format(err, "%s: camera.look_at: must differ from camera.position", name);
     if (vec3_norm2(c->up) == 0.0)
-        return invalid(err, name, "camera.up: a zero-length direction");
+        return rt_error_format(err, "%s: camera.up: a zero-length direction", name);
     rt_vec3 side = vec3_cross(vec3_normalize(view), vec3_normalize(c->up));
     if (vec3_norm(side) < 1e-9)
-        return invalid(err, name, "camera.up: parallel to the view direction");
+        return rt_error_format(err, "%s: camera.up: parallel to the view direction", name);
     if (!(c->aperture >= 0.0) || !(c->focus_distance >= 0.0) || !(c->near >= 0.0) ||
         !isfinite(c->aperture + c->focus_distance + c->near))
-        return invalid(err, name, "camera: aperture, focus_distance and near must be ≥ 0");
+        return rt_error_format(err, "%s: camera: aperture, focus_distance and near must be ≥ 0", name);
     return RT_OK;
 }
 
@@ -60,35 +46,35 @@ static rt_status validate_surfaces(const rt_scene *scene, const char *name, rt_e
 {
     for (int i = 0; i < scene->material_count; i++)
         if (scene->materials[i].texture < 0 || scene->materials[i].texture > scene->texture_count)
-            return invalid(err, name, "materials.%s.texture: index %d out of range",
+            return rt_error_format(err, "%s: materials.%s.texture: index %d out of range", name,
                            scene->materials[i].name, scene->materials[i].texture);
     for (int i = 0; i < scene->plane_count; i++) {
         const rt_plane *p = &scene->planes[i];
         double n = vec3_norm(p->normal);
         if (!vec3_is_finite(p->point) || !(n > 0.0) || !isfinite(n) || !(p->uv_scale > 0.0) ||
             !isfinite(p->uv_scale))
-            return invalid(err, name, "plane %d: needs a finite point, a non-zero normal and uv_scale > 0", i);
+            return rt_error_format(err, "%s: plane %d: needs a finite point, a non-zero normal and uv_scale > 0", name, i);
         if (!material_ok(scene, p->material))
-            return invalid(err, name, "plane %d: material index %d out of range", i, p->material);
+            return rt_error_format(err, "%s: plane %d: material index %d out of range", name, i, p->material);
     }
     for (int i = 0; i < scene->triangle_count; i++) {
         const rt_triangle *t = &scene->triangles[i];
         for (int k = 0; k < 3; k++)
             if (!vec3_is_finite(t->vertex[k]) || !isfinite(t->uv[k].u) || !isfinite(t->uv[k].v))
-                return invalid(err, name, "triangle %d: vertex %d is not finite", i, k);
+                return rt_error_format(err, "%s: triangle %d: vertex %d is not finite", name, i, k);
         if (!material_ok(scene, t->material))
-            return invalid(err, name, "triangle %d: material index %d out of range", i, t->material);
+            return rt_error_format(err, "%s: triangle %d: material index %d out of range", name, i, t->material);
     }
     for (int i = 0; i < scene->mesh_count; i++) {
         const rt_mesh *m = &scene->meshes[i];
         if (!material_ok(scene, m->material) || m->triangle_count < 0 || m->vertex_count < 0 ||
             (m->triangle_count > 0 && (!m->positions || !m->indices)))
-            return invalid(err, name, "mesh %d: a material index or an array is missing", i);
+            return rt_error_format(err, "%s: mesh %d: a material index or an array is missing", name, i);
     }
     for (int i = 0; i < scene->texture_count; i++) {
         const rt_texture *t = &scene->textures[i];
         if (!t->texels || t->width < 1 || t->height < 1)
-            return invalid(err, name, "texture %d (%s): no texels", i, t->name);
+            return rt_error_format(err, "%s: texture %d (%s): no texels", name, i, t->name);
     }
     return RT_OK;
 }
@@ -100,7 +86,7 @@ rt_status rt_scene_validate(const rt_scene *scene, const char *name, rt_error *e
     if (scene->width < 1 || scene->height < 1 || scene->width > RT_MAX_IMAGE_SIDE ||
         scene->height > RT_MAX_IMAGE_SIDE ||
         (double)scene->width * scene->height > RT_MAX_IMAGE_PIXELS)
-        return invalid(err, name, "image: %d×%d is outside 1..%d per side and %u pixels",
+        return rt_error_format(err, "%s: image: %d×%d is outside 1..%d per side and %u pixels", name,
                        scene->width, scene->height, RT_MAX_IMAGE_SIDE, RT_MAX_IMAGE_PIXELS);
     rt_status status = validate_camera(&scene->camera, name, err);
     if (status != RT_OK)
@@ -109,25 +95,25 @@ rt_status rt_scene_validate(const rt_scene *scene, const char *name, rt_error *e
     if (in->spp < 1 || in->spp > RT_MAX_SPP || in->max_depth < 1 || in->max_depth > RT_MAX_DEPTH ||
         in->min_spp < 1 || !(in->target_error >= 0.0) || !isfinite(in->target_error) ||
         !(in->caustic_paths > 0.0 && in->caustic_paths <= 1.0))
-        return invalid(err, name,
-                       "integrator: spp, max_depth, min_spp, target_error or caustic_paths out of range");
+        return rt_error_format(err,
+                       "%s: integrator: spp, max_depth, min_spp, target_error or caustic_paths out of range", name);
     if (!non_negative_colour(scene->background))
-        return invalid(err, name, "background: expected a finite colour ≥ 0");
+        return rt_error_format(err, "%s: background: expected a finite colour ≥ 0", name);
     for (int i = 0; i < scene->material_count; i++) {
         const rt_material *m = &scene->materials[i];
         if (!unit_colour(m->albedo))
-            return invalid(err, name, "materials.%s.albedo: expected values in [0, 1]", m->name);
+            return rt_error_format(err, "%s: materials.%s.albedo: expected values in [0, 1]", name, m->name);
         if (!non_negative_colour(m->emission))
-            return invalid(err, name, "materials.%s.emission: expected finite values ≥ 0", m->name);
+            return rt_error_format(err, "%s: materials.%s.emission: expected finite values ≥ 0", name, m->name);
         if (m->type == RT_MATERIAL_DIELECTRIC && !(m->ior > 0.0 && isfinite(m->ior)))
-            return invalid(err, name, "materials.%s.ior: expected a positive number", m->name);
+            return rt_error_format(err, "%s: materials.%s.ior: expected a positive number", name, m->name);
     }
     for (int i = 0; i < scene->sphere_count; i++) {
         const rt_sphere *s = &scene->spheres[i];
         if (!vec3_is_finite(s->center) || !(s->radius > 0.0) || !isfinite(s->radius))
-            return invalid(err, name, "sphere %d: needs a finite centre and a positive radius", i);
+            return rt_error_format(err, "%s: sphere %d: needs a finite centre and a positive radius", name, i);
         if (s->material < 0 || s->material >= scene->material_count)
-            return invalid(err, name, "sphere %d: material index %d out of range", i, s->material);
+            return rt_error_format(err, "%s: sphere %d: material index %d out of range", name, i, s->material);
     }
     status = validate_surfaces(scene, name, err);
     if (status != RT_OK)
@@ -135,7 +121,7 @@ rt_status rt_scene_validate(const rt_scene *scene, const char *name, rt_error *e
     for (int i = 0; i < scene->point_light_count; i++) {
         const rt_point_light *l = &scene->point_lights[i];
         if (!vec3_is_finite(l->position) || !non_negative_colour(l->power))
-            return invalid(err, name, "lights[%d]: needs a finite position and a power ≥ 0", i);
+            return rt_error_format(err, "%s: lights[%d]: needs a finite position and a power ≥ 0", name, i);
     }
     return RT_OK;
 }

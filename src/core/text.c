@@ -13,3 +13,17 @@ void text_format(char *out, size_t size, const char *fmt, ...)
 }
 
 void text_vformat(char *out, size_t size, const char *fmt, va_list args) { vsnprintf(out, size, fmt, args); }
+
+rt_status rt_error_format(rt_error *err, const char *fmt, ...)
+{
+    va_list args;
+    va_start(args, fmt);
+    text_vformat(err->message, RT_ERROR_SIZE, fmt, args);
+    va_end(args);
+    /* Names and strings from a file may hold control characters ("a\nb"):
+     * the message stays on one line. */
+    for (char *c = err->message; *c; c++)
+        if ((unsigned char)*c < 0x20)
+            *c = '?';
+    return RT_ERR_INVALID;
+}

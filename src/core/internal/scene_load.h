@@ -76,10 +76,11 @@ rt_status json_read_triple(loader *ld, const cJSON *parent, const char *path, co
                            rt_status (*one)(loader *, const cJSON *, const char *, void *),
                            void *out, size_t stride);
 
-/* scene_load_objects.c, and what it needs of scene_load.c. */
+/* scene_load_objects.c, for scene_load.c (which it never calls back):
+ * one entry of "objects", a sphere (sphere lights are spheres too), and a
+ * file name relative to the scene file's directory. */
+rt_status load_object(loader *ld, const cJSON *item, const char *path);
 rt_status add_sphere(loader *ld, const char *path, rt_vec3 center, double radius, int material);
 void scene_relative(const loader *ld, const char *file, char *out, size_t size);
-rt_status load_object(loader *ld, const cJSON *item, const char *path);
-rt_status material_reference(loader *ld, const cJSON *object, const char *path, int *out);
 
 #endif

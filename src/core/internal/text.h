@@ -6,11 +6,22 @@
 #include <stdarg.h>
 #include <stddef.h>
 
+#include "../rt.h"
+
 #if defined(__GNUC__)
 __attribute__((format(printf, 3, 4)))
 #endif
 void text_format(char *out, size_t size, const char *fmt, ...);
 /* The same with the arguments as a va_list. */
 void text_vformat(char *out, size_t size, const char *fmt, va_list args);
+
+/* Formats a one-line message into err->message: cut at RT_ERROR_SIZE,
+ * control characters (from names in a file) shown as '?'. Returns
+ * RT_ERR_INVALID, the status of most messages, so that a check can end
+ * with `return rt_error_format(err, ...)`. */
+#if defined(__GNUC__)
+__attribute__((format(printf, 2, 3)))
+#endif
+rt_status rt_error_format(rt_error *err, const char *fmt, ...);
 
 #endif
