@@ -475,3 +475,35 @@ void bvh_free(bvh *b)
     free(b->order);
     memset(b, 0, sizeof *b);
 }
+
+static bool node_overlaps(const bvh_node *n, const bvh_box *q)
+{
+    for (int a = 0; a < 3; a++)
+        if (!(n->bounds[0][a] <= q->hi[a] && q->lo[a] <= n->bounds[1][a]))
+            return false;
+    return true;
+}
+
+bool bvh_each_overlap(const bvh *b, const bvh_box *query, bool (*visit)(void *context, uint32_t i),
+                      void *context)
+{
+    if (b->node_count == 0)
+        return true;
+    uint32_t stack[BVH_STACK];
+    int depth = 0;
+    stack[depth++] = 0;
+    while (depth > 0) {
+        const bvh_node *n = &b->nodes[stack[--depth]];
+        if (!node_overlaps(n, query))
+            continue;
+        if (n->count > 0) {
+            for (uint32_t k = 0; k < n->count; k++)
+                if (!visit(context, b->order[n->index + k]))
+                    return false;
+            continue;
+        }
+        stack[depth++] = n->index;
+        stack[depth++] = (uint32_t)(n - b->nodes) + 1;
+    }
+    return true;
+}

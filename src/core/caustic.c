@@ -3,6 +3,8 @@
  * spheres do not hide), how they are drawn, and their density. */
 #include "internal/caustic.h"
 
+#include <stdlib.h>
+
 #include "internal/material.h"
 #include "internal/sampling.h"
 #include "internal/shading.h"
@@ -36,7 +38,9 @@ static void add_cap(caustic_pair *p, rt_vec3 axis, double cos_min)
 /* The caps of `light` that can send light straight to sphere `target`:
  * the side facing it (a point whose tangent plane leaves all of the sphere
  * behind cannot), and for each sphere O cutting the light, the part on the
- * target's side of O's surface. False if no part can. */
+ * target's side of O's surface. False if no part can. The spheres that cut
+ * or contain the light are its constraints (light.c), in index order; the
+ * target, outside the light, is never one of them. */
 static bool pair_caps(caustic_pair *p, const rt_scene *scene, const area_light *light,
                       const rt_sphere *target)
 {
@@ -44,10 +48,8 @@ static bool pair_caps(caustic_pair *p, const rt_scene *scene, const area_light *
     double D = vec3_norm(to_target), R = light->radius;
     p->cap_count = 0;
     add_cap(p, vec3_scale(to_target, 1.0 / D), (R - target->radius) / D);
-    for (int j = 0; j < scene->sphere_count; j++) {
-        const rt_sphere *o = &scene->spheres[j];
-        if (j == light->sphere || o == target)
-            continue;
+    for (int j = 0; j < light->constraint_count; j++) {
+        const rt_sphere *o = &scene->spheres[light->constraints[j].sphere];
         double d = vec3_norm(vec3_sub(o->center, light->center)), r = o->radius;
         bool target_inside = vec3_norm2(vec3_sub(target->center, o->center)) < r * r;
         if (d + R <= r) { /* O contains the light */
@@ -55,10 +57,8 @@ static bool pair_caps(caustic_pair *p, const rt_scene *scene, const area_light *
                 return false;
             continue;
         }
-        if (!(d < R + r && d > fabs(R - r)))
-            continue; /* apart, or O inside the light: no cut */
-        /* The surfaces meet on the plane x along u from the light's centre
-         * (as in light.c); O's side of it is inside O. */
+        /* O cuts the light: the surfaces meet on the plane x along u from
+         * the light's centre (as in light.c); O's side of it is inside O. */
         rt_vec3 u = vec3_scale(vec3_sub(o->center, light->center), 1.0 / d);
         double x = ((d - r) * (d + r) + R * R) / (2.0 * d);
         if (target_inside)
@@ -78,6 +78,13 @@ static bool pair_caps(caustic_pair *p, const rt_scene *scene, const area_light *
     return true;
 }
 
+/* A sphere light paths start toward: mirror or glass, not emitting. */
+static bool is_caustic_target(const rt_scene *scene, int sphere)
+{
+    const rt_material *m = &scene->materials[scene->spheres[sphere].material];
+    return m->type != RT_MATERIAL_DIFFUSE && vec3_is_zero(m->emission);
+}
+
 void caustic_paths_init(caustic_paths *c, const rt_scene *scene, const area_light *lights,
                         int light_count, int max_depth, double trace_probability)
 {
@@ -86,18 +93,28 @@ void caustic_paths_init(caustic_paths *c, const rt_scene *scene, const area_ligh
     c->max_chain = max_depth - 2; /* an eye vertex, z, the chain, the light */
     if (c->max_chain < 1)
         return;
+    /* The mirror and glass spheres first: a scan of every sphere for every
+     * light would cost lights × spheres. Without memory for the list, the
+     * scan (the same pairs, slower). */
+    int *specular = malloc(sizeof *specular * (size_t)(scene->sphere_count + 1));
+    int candidate_count = 0;
+    for (int i = 0; specular && i < scene->sphere_count; i++)
+        if (is_caustic_target(scene, i))
+            specular[candidate_count++] = i;
+    if (!specular)
+        candidate_count = scene->sphere_count;
     double total = 0.0;
     for (int l = 0; l < light_count; l++)
-        for (int i = 0; i < scene->sphere_count; i++) {
+        for (int k = 0; k < candidate_count; k++) {
+            int i = specular ? specular[k] : k;
             const rt_sphere *s = &scene->spheres[i];
-            const rt_material *m = &scene->materials[s->material];
             const area_light *light = &lights[l];
             double D = vec3_norm(vec3_sub(s->center, light->center));
-            if (m->type == RT_MATERIAL_DIFFUSE || !vec3_is_zero(m->emission) ||
-                !(D > light->radius + s->radius))
+            if (!is_caustic_target(scene, i) || !(D > light->radius + s->radius))
                 continue;
             if (c->pair_count == CAUSTIC_MAX_PAIRS) {
                 c->pair_count = 0;
+                free(specular);
                 return;
             }
             caustic_pair *p = &c->pairs[c->pair_count];
@@ -109,6 +126,7 @@ void caustic_paths_init(caustic_paths *c, const rt_scene *scene, const area_ligh
             total += p->probability;
             c->pair_count++;
         }
+    free(specular);
     if (!(total > 0.0)) {
         c->pair_count = 0;
         return;

@@ -9,6 +9,7 @@
 
 #include <stdlib.h>
 
+#include "internal/bvh.h"
 #include "internal/sampling.h"
 #include "internal/sphere.h"
 
@@ -34,50 +35,137 @@ static void cap_bound(const area_light *light, rt_vec3 u, double x, rt_vec3 *cen
     }
 }
 
-rt_status area_light_init(area_light *light, const rt_scene *scene, int sphere)
+/* The constraint sphere `other` puts on the light (centre C, radius R),
+ * false when it puts none: a sphere apart from the light, or inside it,
+ * changes nothing. */
+static bool constraint_of(const area_light *light, const rt_sphere *other, int index,
+                          light_constraint *c)
 {
-    const rt_sphere *ls = &scene->spheres[sphere];
-    *light = (area_light){.sphere = sphere, .center = ls->center, .radius = ls->radius,
-                          .radiance = scene->materials[ls->material].emission};
-    for (int pass = 0; pass < 2; pass++) {
-        int count = 0;
-        for (int i = 0; i < scene->sphere_count; i++) {
-            const rt_sphere *other = &scene->spheres[i];
-            double d = vec3_norm(vec3_sub(other->center, ls->center));
-            double R = ls->radius, r = other->radius;
-            bool cuts = d < R + r && d > fabs(R - r);
-            bool contains = d + R <= r;
-            if (i == sphere || (!cuts && !contains))
-                continue; /* a sphere outside the light, or inside it, changes nothing */
-            if (pass == 1) {
-                light_constraint *c = &light->constraints[count];
-                c->center = other->center;
-                c->radius2 = r * r;
-                if (contains) {
-                    c->inside_center = ls->center;
-                    c->inside_radius = R;
-                    c->outside_center = ls->center;
-                    c->outside_radius = 0.0;
-                } else {
-                    /* The circle where the surfaces meet lies at x along u from
-                     * C: x = (d² + R² − r²)/(2d), with d² − r² = (d − r)(d + r)
-                     * to keep the digits when both are huge (smallpt: 1e5). */
-                    rt_vec3 u = vec3_scale(vec3_sub(other->center, ls->center), 1.0 / d);
-                    double x = ((d - r) * (d + r) + R * R) / (2.0 * d);
-                    cap_bound(light, u, x, &c->inside_center, &c->inside_radius);
-                    cap_bound(light, vec3_neg(u), -x, &c->outside_center, &c->outside_radius);
-                }
-            }
-            count++;
-        }
-        if (pass == 0) {
-            light->constraints = calloc((size_t)count + 1, sizeof *light->constraints);
-            if (!light->constraints)
-                return RT_ERR_NOMEM;
-        }
-        light->constraint_count = count;
+    double d = vec3_norm(vec3_sub(other->center, light->center));
+    double R = light->radius, r = other->radius;
+    bool cuts = d < R + r && d > fabs(R - r);
+    bool contains = d + R <= r;
+    if (index == light->sphere || (!cuts && !contains))
+        return false;
+    c->sphere = index;
+    c->center = other->center;
+    c->radius2 = r * r;
+    if (contains) {
+        c->inside_center = light->center;
+        c->inside_radius = R;
+        c->outside_center = light->center;
+        c->outside_radius = 0.0;
+    } else {
+        /* The circle where the surfaces meet lies at x along u from C:
+         * x = (d² + R² − r²)/(2d), with d² − r² = (d − r)(d + r) to keep
+         * the digits when both are huge (smallpt: 1e5). */
+        rt_vec3 u = vec3_scale(vec3_sub(other->center, light->center), 1.0 / d);
+        double x = ((d - r) * (d + r) + R * R) / (2.0 * d);
+        cap_bound(light, u, x, &c->inside_center, &c->inside_radius);
+        cap_bound(light, vec3_neg(u), -x, &c->outside_center, &c->outside_radius);
     }
+    return true;
+}
+
+/* The float box that contains the sphere: rounded outward, so a sphere
+ * that meets the light has a box that meets the light's. */
+static bvh_box sphere_box(const rt_sphere *s)
+{
+    const double c[3] = {s->center.x, s->center.y, s->center.z};
+    bvh_box b;
+    for (int a = 0; a < 3; a++) {
+        b.lo[a] = nextafterf((float)(c[a] - s->radius), -INFINITY);
+        b.hi[a] = nextafterf((float)(c[a] + s->radius), INFINITY);
+    }
+    return b;
+}
+
+/* Sphere indices whose boxes meet one light's, gathered by the BVH. */
+typedef struct candidates {
+    uint32_t *index;
+    size_t count, capacity;
+} candidates;
+
+static bool add_candidate(void *context, uint32_t i)
+{
+    candidates *c = context;
+    if (c->count == c->capacity) {
+        size_t capacity = c->capacity ? 2 * c->capacity : 64;
+        uint32_t *grown = realloc(c->index, sizeof *grown * capacity);
+        if (!grown)
+            return false;
+        c->index = grown;
+        c->capacity = capacity;
+    }
+    c->index[c->count++] = i;
+    return true;
+}
+
+static int compare_index(const void *a, const void *b)
+{
+    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
+    return (x > y) - (x < y);
+}
+
+/* One light's constraints, from the spheres whose boxes meet its box,
+ * taken in index order: the order a scan of every sphere gives, which
+ * light_target's ties and the caustic caps depend on. */
+static rt_status light_constraints(area_light *light, const rt_scene *scene, const bvh *tree,
+                                   candidates *found)
+{
+    found->count = 0;
+    bvh_box box = sphere_box(&scene->spheres[light->sphere]);
+    if (!bvh_each_overlap(tree, &box, add_candidate, found))
+        return RT_ERR_NOMEM;
+    qsort(found->index, found->count, sizeof *found->index, compare_index);
+    light_constraint c;
+    int count = 0;
+    for (size_t k = 0; k < found->count; k++)
+        count += constraint_of(light, &scene->spheres[found->index[k]], (int)found->index[k], &c);
+    light->constraints = calloc((size_t)count + 1, sizeof *light->constraints);
+    if (!light->constraints)
+        return RT_ERR_NOMEM;
+    for (size_t k = 0; k < found->count; k++)
+        light->constraint_count += constraint_of(light, &scene->spheres[found->index[k]],
+                                                 (int)found->index[k],
+                                                 &light->constraints[light->constraint_count]);
     return RT_OK;
+}
+
+rt_status area_lights_init(area_light *lights, int *count, int *light_of_sphere,
+                           const rt_scene *scene)
+{
+    *count = 0;
+    bvh tree = {0};
+    candidates found = {0};
+    rt_status status = RT_OK;
+    int emitters = 0;
+    for (int i = 0; i < scene->sphere_count; i++)
+        emitters += !vec3_is_zero(scene->materials[scene->spheres[i].material].emission);
+    if (emitters > 0) {
+        bvh_box *boxes = malloc(sizeof *boxes * (size_t)scene->sphere_count);
+        if (!boxes)
+            return RT_ERR_NOMEM;
+        for (int i = 0; i < scene->sphere_count; i++)
+            boxes[i] = sphere_box(&scene->spheres[i]);
+        status = bvh_build(&tree, boxes, (uint32_t)scene->sphere_count, 1);
+        free(boxes);
+    }
+    for (int i = 0; status == RT_OK && i < scene->sphere_count; i++) {
+        const rt_sphere *s = &scene->spheres[i];
+        rt_vec3 emission = scene->materials[s->material].emission;
+        light_of_sphere[i] = -1;
+        if (vec3_is_zero(emission))
+            continue;
+        light_of_sphere[i] = *count;
+        area_light *light = &lights[(*count)++];
+        *light = (area_light){.sphere = i, .center = s->center, .radius = s->radius,
+                              .radiance = emission};
+        status = light_constraints(light, scene, &tree, &found);
+    }
+    free(found.index);
+    bvh_free(&tree);
+    return status;
 }
 
 void area_light_free(area_light *light)

@@ -50,18 +50,10 @@ rt_status render_context_init(render_context *ctx, const rt_scene *scene, int th
         text_format(err->message, RT_ERROR_SIZE, "scene: out of memory preparing the render");
         return RT_ERR_NOMEM;
     }
-    for (int i = 0; i < scene->sphere_count; i++) {
-        const rt_sphere *s = &scene->spheres[i];
-        rt_vec3 emission = scene->materials[s->material].emission;
-        ctx->light_of_sphere[i] = -1;
-        if (!vec3_is_zero(emission)) {
-            ctx->light_of_sphere[i] = ctx->area_light_count;
-            if (area_light_init(&ctx->area_lights[ctx->area_light_count++], scene, i) != RT_OK) {
-                render_context_free(ctx);
-                text_format(err->message, RT_ERROR_SIZE, "scene: out of memory preparing the render");
-                return RT_ERR_NOMEM;
-            }
-        }
+    if (area_lights_init(ctx->area_lights, &ctx->area_light_count, ctx->light_of_sphere, scene) != RT_OK) {
+        render_context_free(ctx);
+        text_format(err->message, RT_ERROR_SIZE, "scene: out of memory preparing the render");
+        return RT_ERR_NOMEM;
     }
 
     ctx->camera_cached = scene->camera.aperture == 0.0 && scene->camera.near == 0.0;

@@ -67,6 +67,13 @@ void *bvh_wide_make(const bvh *b, int width, uint32_t *count);
 rt_status bvh_build(bvh *b, const bvh_box *boxes, uint32_t count, int threads);
 void bvh_free(bvh *b);
 
+/* Calls visit(context, i) for every primitive i whose box may overlap
+ * `query` (closed boxes: touching counts; a leaf's primitives are visited
+ * when the leaf's box overlaps), in tree order, until visit returns false.
+ * False when a visit did. */
+bool bvh_each_overlap(const bvh *b, const bvh_box *query, bool (*visit)(void *context, uint32_t i),
+                      void *context);
+
 /* The ray as the slab test wants it: reciprocal direction and, per axis,
  * which corner the ray enters by. */
 typedef struct bvh_ray {

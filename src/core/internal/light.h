@@ -14,6 +14,7 @@
  * light directly. Each part is bounded by a sphere (centre, radius); radius
  * 0 means "nothing of the light is on that side". */
 typedef struct light_constraint {
+    int sphere;     /* S's index in rt_scene.spheres */
     rt_vec3 center; /* of S */
     double radius2; /* of S */
     rt_vec3 inside_center, outside_center;
@@ -29,8 +30,15 @@ typedef struct area_light {
     int constraint_count;
 } area_light;
 
-/* Finds the spheres of `scene` that cut or contain the light's sphere. */
-rt_status area_light_init(area_light *light, const rt_scene *scene, int sphere);
+/* One light per emissive sphere of `scene`, in sphere order, each with the
+ * spheres that cut or contain it (in index order), found through a BVH over
+ * the spheres: O((L + S) log S + the pairs whose boxes meet) rather than a
+ * scan of every sphere for every light. `lights` has room for every
+ * emissive sphere; light_of_sphere[i] is sphere i's light or -1. *count
+ * lights hold constraints to free (area_light_free), also on failure
+ * (RT_ERR_NOMEM). */
+rt_status area_lights_init(area_light *lights, int *count, int *light_of_sphere,
+                           const rt_scene *scene);
 void area_light_free(area_light *light);
 
 typedef struct light_sample {

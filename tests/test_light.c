@@ -1,0 +1,155 @@
+/* test_light.c — src/core/light.c's set-up: the constraints that spheres
+ * cutting or containing a light put on it, found through a BVH, equal those
+ * a scan of every sphere for every light finds (the code the BVH replaced,
+ * kept here as the reference), field by field and in the same order. */
+#include <criterion/criterion.h>
+#include <math.h>
+#include <stdlib.h>
+
+#include "core/internal/light.h"
+#include "reference/stats.h"
+
+static bool same(rt_vec3 a, rt_vec3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+
+/* light.c's bound of the part of the light beyond a plane (the code the
+ * constraints were computed with before the BVH). */
+static void reference_cap(const rt_sphere *light, rt_vec3 u, double x, rt_vec3 *center,
+                          double *radius)
+{
+    double R = light->radius;
+    if (x >= R) {
+        *center = light->center;
+        *radius = 0.0;
+    } else if (x >= 0.0) {
+        *center = vec3_madd(light->center, u, x);
+        *radius = sqrt((R - x) * (R + x));
+    } else {
+        *center = light->center;
+        *radius = R;
+    }
+}
+
+/* The reference: every sphere against the light, in index order. */
+static int brute_force_constraints(const rt_scene *scene, int light_sphere, light_constraint *out)
+{
+    const rt_sphere *ls = &scene->spheres[light_sphere];
+    int count = 0;
+    for (int i = 0; i < scene->sphere_count; i++) {
+        const rt_sphere *other = &scene->spheres[i];
+        double d = vec3_norm(vec3_sub(other->center, ls->center));
+        double R = ls->radius, r = other->radius;
+        bool cuts = d < R + r && d > fabs(R - r);
+        bool contains = d + R <= r;
+        if (i == light_sphere || (!cuts && !contains))
+            continue;
+        out[count].sphere = i;
+        out[count].center = other->center;
+        out[count].radius2 = r * r;
+        if (contains) {
+            out[count].inside_center = ls->center;
+            out[count].inside_radius = R;
+            out[count].outside_center = ls->center;
+            out[count].outside_radius = 0.0;
+        } else {
+            rt_vec3 u = vec3_scale(vec3_sub(other->center, ls->center), 1.0 / d);
+            double x = ((d - r) * (d + r) + R * R) / (2.0 * d);
+            reference_cap(ls, u, x, &out[count].inside_center, &out[count].inside_radius);
+            reference_cap(ls, vec3_neg(u), -x, &out[count].outside_center,
+                          &out[count].outside_radius);
+        }
+        count++;
+    }
+    return count;
+}
+
+static void expect_same_constraints(const rt_scene *scene, const area_light *lights, int count,
+                                    const int *light_of_sphere, int *pairs)
+{
+    light_constraint *expected = malloc(sizeof *expected * (size_t)scene->sphere_count);
+    cr_assert(expected);
+    int seen = 0;
+    for (int i = 0; i < scene->sphere_count; i++) {
+        bool emits = !vec3_is_zero(scene->materials[scene->spheres[i].material].emission);
+        cr_assert_eq(light_of_sphere[i], emits ? seen : -1, "sphere %d", i);
+        if (!emits)
+            continue;
+        const area_light *light = &lights[seen++];
+        cr_assert_eq(light->sphere, i);
+        int n = brute_force_constraints(scene, i, expected);
+        cr_assert_eq(light->constraint_count, n, "light on sphere %d: %d constraints, expected %d",
+                     i, light->constraint_count, n);
+        for (int k = 0; k < n; k++) {
+            const light_constraint *c = &light->constraints[k];
+            cr_assert_eq(c->sphere, expected[k].sphere, "light %d constraint %d", i, k);
+            const light_constraint *e = &expected[k];
+            cr_assert(same(c->center, e->center) && c->radius2 == e->radius2 &&
+                          same(c->inside_center, e->inside_center) &&
+                          c->inside_radius == e->inside_radius &&
+                          same(c->outside_center, e->outside_center) &&
+                          c->outside_radius == e->outside_radius,
+                      "light %d constraint %d differs", i, k);
+        }
+        *pairs += n;
+    }
+    cr_assert_eq(seen, count);
+    free(expected);
+}
+
+/* Scenes of spheres with radii over three decades in a small box: lights
+ * cut by spheres, inside them, containing them, and touching at a point
+ * (a sphere placed at exactly R + r on an axis). */
+Test(light_setup, constraints_equal_the_scan_of_every_sphere_on_random_scenes)
+{
+    test_rng rng;
+    test_rng_seed(&rng, 15);
+    int total_pairs = 0;
+    for (int trial = 0; trial < 40; trial++) {
+        rt_scene scene;
+        rt_scene_init(&scene);
+        rt_material grey = {.type = RT_MATERIAL_DIFFUSE, .albedo = {0.5, 0.5, 0.5}};
+        rt_material lamp = {.type = RT_MATERIAL_DIFFUSE, .emission = {1, 1, 1}};
+        cr_assert(rt_scene_add_material(&scene, &grey) == 0);
+        cr_assert(rt_scene_add_material(&scene, &lamp) == 1);
+        int n = 20 + (int)(test_rng_uniform(&rng) * 400);
+        double box = 1.0 + 30.0 * test_rng_uniform(&rng);
+        for (int i = 0; i < n; i++) {
+            rt_sphere s = {vec3(box * (2 * test_rng_uniform(&rng) - 1), box * (2 * test_rng_uniform(&rng) - 1),
+                                box * (2 * test_rng_uniform(&rng) - 1)),
+                           0.01 * pow(1000.0, test_rng_uniform(&rng)), test_rng_uniform(&rng) < 0.3};
+            if (i % 17 == 5 && i > 0) { /* touching the previous sphere */
+                const rt_sphere *prev = &scene.spheres[i - 1];
+                s.center = vec3_add(prev->center, vec3(prev->radius + s.radius, 0, 0));
+            }
+            cr_assert(rt_scene_add_sphere(&scene, &s) == i);
+        }
+        area_light *lights = malloc(sizeof *lights * (size_t)n);
+        int *light_of_sphere = malloc(sizeof *light_of_sphere * (size_t)n);
+        int count = -1;
+        cr_assert(lights && light_of_sphere);
+        cr_assert_eq(area_lights_init(lights, &count, light_of_sphere, &scene), RT_OK);
+        expect_same_constraints(&scene, lights, count, light_of_sphere, &total_pairs);
+        for (int i = 0; i < count; i++)
+            area_light_free(&lights[i]);
+        free(lights);
+        free(light_of_sphere);
+        rt_scene_free(&scene);
+    }
+    /* The scenes exercise the search: many lights do have constraints. */
+    cr_expect_gt(total_pairs, 1000, "only %d light-sphere pairs", total_pairs);
+}
+
+Test(light_setup, a_scene_without_emitters_has_no_lights)
+{
+    rt_scene scene;
+    rt_scene_init(&scene);
+    rt_material grey = {.type = RT_MATERIAL_DIFFUSE, .albedo = {0.5, 0.5, 0.5}};
+    rt_scene_add_material(&scene, &grey);
+    rt_sphere s = {vec3(0, 0, 0), 1.0, 0};
+    rt_scene_add_sphere(&scene, &s);
+    area_light light;
+    int count = -1, light_of_sphere = 7;
+    cr_assert_eq(area_lights_init(&light, &count, &light_of_sphere, &scene), RT_OK);
+    cr_expect_eq(count, 0);
+    cr_expect_eq(light_of_sphere, -1);
+    rt_scene_free(&scene);
+}
