@@ -189,10 +189,74 @@ static const bad_case bad_cases[] = {
      RT_ERR_INVALID, "bad.json: lights[0]: give exactly one of \"radiance\" or \"power\"", NULL},
     {"{\"lights\": [{\"type\": \"sphere\", \"center\": [0, 0, 0], \"radius\": 1}]}",
      RT_ERR_INVALID, "bad.json: lights[0]: give exactly one of \"radiance\" or \"power\"", NULL},
-    {"{\"lights\": [{\"type\": \"sphere\", \"center\": [0, 0, 0], \"radius\": 1e-200, "
+    {"{\"lights\": [{\"type\": \"sphere\", \"center\": [0, 0, 0], \"radius\": 1e-20, "
      "\"power\": 1}]}",
      RT_ERR_INVALID,
-     "bad.json: lights[0].power: the radiance P/(4π²R²) overflows for radius 1e-200", NULL},
+     "bad.json: lights[0].power: the radiance P/(4π²R²) = 2.53303e+38 for radius 1e-20 "
+     "is beyond 1e+30, the largest radiance rt takes (so that every pixel stays finite in 32-bit "
+     "float output)",
+     NULL},
+
+    /* Numbers past rt's arithmetic limits (rt.h), each named with its limit,
+     * and values the old %g message showed wrongly. */
+    {"{\"materials\": {\"grey\": {\"type\": \"diffuse\", \"albedo\": 1.0000001}}}", RT_ERR_INVALID,
+     "bad.json: materials.grey.albedo: expected a number in [0, 1], got 1.0000001", NULL},
+    {"{\"materials\": {\"grey\": {\"type\": \"diffuse\", \"albedo\": [0.5, 1.0000000000000002, 0]}}}",
+     RT_ERR_INVALID,
+     "bad.json: materials.grey.albedo[1]: expected a number in [0, 1], got 1.0000000000000002", NULL},
+    {"{\"camera\": {\"aperture\": 1e308, \"focus_distance\": 1e308}}", RT_ERR_INVALID,
+     "bad.json: camera.aperture: 1e+308 is beyond 1e+30, the largest length rt takes (so that "
+     "squared distances stay finite)",
+     NULL},
+    {"{\"camera\": {\"focus_distance\": 1.0000000000000001e30}}", RT_ERR_INVALID,
+     "bad.json: camera.focus_distance: 1.0000000000000002e+30 is beyond 1e+30, the largest length "
+     "rt takes (so that squared distances stay finite)",
+     NULL},
+    {"{\"camera\": {\"position\": [0, -2e30, 0]}}", RT_ERR_INVALID,
+     "bad.json: camera.position[1]: -2e+30 is beyond ±1e+30, the largest coordinate rt takes (so "
+     "that squared distances stay finite)",
+     NULL},
+    {"{" GREY ", \"objects\": [" SPHERE_AT("\"radius\": 1.34e154, \"material\": \"grey\"") "]}",
+     RT_ERR_INVALID,
+     "bad.json: objects[0].radius: 1.34e+154 is beyond 1e+30, the largest radius rt takes (so that "
+     "squared distances stay finite)",
+     NULL},
+    {"{" GREY ", \"objects\": [" SPHERE_AT("\"radius\": 9.9e-31, \"material\": \"grey\"") "]}",
+     RT_ERR_INVALID,
+     "bad.json: objects[0].radius: 9.9e-31 is less than 1e-30, the smallest radius rt takes (so "
+     "that R² stays a normal double)",
+     NULL},
+    {"{" GREY ", \"objects\": [{\"type\": \"sphere\", \"center\": [1e31, 0, 0], \"radius\": 1, "
+     "\"material\": \"grey\"}]}",
+     RT_ERR_INVALID,
+     "bad.json: objects[0].center[0]: 1e+31 is beyond ±1e+30, the largest coordinate rt takes (so "
+     "that squared distances stay finite)",
+     NULL},
+    {"{" GREY ", \"objects\": [{\"type\": \"triangle\", \"vertices\": [[0, 0, 0], [1, 0, 0], "
+     "[0, 0, 1e40]], \"material\": \"grey\"}]}",
+     RT_ERR_INVALID,
+     "bad.json: objects[0].vertices[2][2]: 1e+40 is beyond ±1e+30, the largest coordinate rt takes "
+     "(so that squared distances stay finite)",
+     NULL},
+    {"{\"materials\": {\"lamp\": {\"type\": \"diffuse\", \"emission\": 1e39}}}", RT_ERR_INVALID,
+     "bad.json: materials.lamp.emission: 1e+39 is beyond 1e+30, the largest radiance or power rt "
+     "takes (so that every pixel stays finite in 32-bit float output)",
+     NULL},
+    {"{\"lights\": [{\"type\": \"point\", \"position\": [0, 0, 0], \"power\": 1e308}]}",
+     RT_ERR_INVALID,
+     "bad.json: lights[0].power: 1e+308 is beyond 1e+30, the largest radiance or power rt takes "
+     "(so that every pixel stays finite in 32-bit float output)",
+     NULL},
+    {"{\"lights\": [{\"type\": \"sphere\", \"center\": [0, 0, 0], \"radius\": 1, "
+     "\"radiance\": [1, 1, 2e30]}]}",
+     RT_ERR_INVALID,
+     "bad.json: lights[0].radiance[2]: 2e+30 is beyond 1e+30, the largest radiance or power rt "
+     "takes (so that every pixel stays finite in 32-bit float output)",
+     NULL},
+    {"{\"background\": 1e308}", RT_ERR_INVALID,
+     "bad.json: background: 1e+308 is beyond 1e+30, the largest radiance or power rt takes (so "
+     "that every pixel stays finite in 32-bit float output)",
+     NULL},
     {"{\"lights\": [{\"type\": \"spot\", \"position\": [0, 0, 0], \"power\": 1}]}",
      RT_ERR_INVALID, "bad.json: lights[0].type: expected one of \"point\", ", "got \"spot\""},
 
@@ -376,6 +440,46 @@ Test(scene_load, lights_beyond_the_limit)
     expect_refused(json, length, "big.json", RT_ERR_NOMEM,
                    "big.json: lights: 65537 entries, more than the limit of 65536", NULL);
     free(json);
+}
+
+/* Sphere lights are spheres with materials of their own: the limit each
+ * crosses is named with that cause, not at whichever entry crosses it. The
+ * check counts "type"s before any entry is read, so entries stay small. */
+Test(scene_load, sphere_lights_count_as_spheres)
+{
+    size_t length;
+    char *objects = repeated("objects", "{\"type\":\"sphere\"}", RT_MAX_OBJECTS - 1, &length);
+    const char *head = "{\"lights\": [{\"type\": \"sphere\", \"center\": [0, 0, 0], \"radius\": 1, "
+                       "\"radiance\": 1}, {\"type\": \"sphere\", \"center\": [5, 0, 0], "
+                       "\"radius\": 1, \"radiance\": 1}], ";
+    char *json = malloc(strlen(head) + length);
+    cr_assert_not_null(json);
+    memcpy(json, head, strlen(head));
+    memcpy(json + strlen(head), objects + 1, length - 1); /* without the opening brace */
+    expect_refused(json, strlen(head) + length - 1, "big.json", RT_ERR_NOMEM,
+                   "big.json: objects: 999999 spheres and 2 sphere lights: more than the 1000000 "
+                   "spheres rt takes (sphere lights count as spheres)",
+                   NULL);
+    free(json);
+    free(objects);
+}
+
+Test(scene_load, each_sphere_light_makes_a_material)
+{
+    size_t length;
+    char *lights = repeated("lights", "{\"type\":\"sphere\",\"center\":[0,0,0],\"radius\":1,\"radiance\":1}",
+                            RT_MAX_MATERIALS - 1, &length);
+    const char *head = "{\"materials\": {\"a\": {\"type\": \"diffuse\"}, \"b\": {\"type\": \"mirror\"}}, ";
+    char *json = malloc(strlen(head) + length);
+    cr_assert_not_null(json);
+    memcpy(json, head, strlen(head));
+    memcpy(json + strlen(head), lights + 1, length - 1);
+    expect_refused(json, strlen(head) + length - 1, "big.json", RT_ERR_NOMEM,
+                   "big.json: lights: 65535 sphere lights and 2 materials: more than the 65536 "
+                   "materials rt takes (each sphere light makes a material of its own)",
+                   NULL);
+    free(json);
+    free(lights);
 }
 
 /* Up to the limit is fine: 65536 point lights load. */
@@ -735,12 +839,27 @@ Test(scene_load, validate_after_edits)
     s.camera.fov = 60;
     s.spheres[3].radius = -1;
     cr_expect_eq(rt_scene_validate(&s, "edit", &err), RT_ERR_INVALID);
-    cr_expect_str_eq(err.message, "edit: sphere 3: needs a finite centre and a positive radius");
+    cr_expect_str_eq(err.message,
+                     "edit: sphere 3: needs a centre within ±1e+30 and a radius in [1e-30, 1e+30]");
+    s.spheres[3].radius = 2e154; /* r² overflows */
+    cr_expect_eq(rt_scene_validate(&s, "edit", &err), RT_ERR_INVALID);
     s.spheres[3].radius = 940;
     s.point_lights[0].power.y = INFINITY;
     cr_expect_eq(rt_scene_validate(&s, "edit", &err), RT_ERR_INVALID);
-    cr_expect_str_eq(err.message, "edit: lights[0]: needs a finite position and a power ≥ 0");
+    cr_expect_str_eq(err.message,
+                     "edit: lights[0]: needs a position within ±1e+30 and a power in [0, 1e+30]");
     s.point_lights[0].power.y = 1e5;
+    /* Each length on its own: their sum overflowing is not the problem. */
+    s.camera.aperture = 1e308;
+    s.camera.focus_distance = 1e308;
+    cr_expect_eq(rt_scene_validate(&s, "edit", &err), RT_ERR_INVALID);
+    cr_expect_str_eq(err.message, "edit: camera.aperture: expected a length in [0, 1e+30], got 1e+308");
+    s.camera.aperture = 1e30;
+    cr_expect_eq(rt_scene_validate(&s, "edit", &err), RT_ERR_INVALID);
+    cr_expect_str_eq(err.message,
+                     "edit: camera.focus_distance: expected a length in [0, 1e+30], got 1e+308");
+    s.camera.aperture = 0;
+    s.camera.focus_distance = 0;
     cr_expect_eq(rt_scene_validate(&s, "edit", &err), RT_OK, "%s", err.message);
     rt_scene_free(&s);
 }

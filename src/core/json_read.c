@@ -100,8 +100,11 @@ rt_status json_require_object(loader *ld, const cJSON *item, const char *path)
 static const char *json_range_text(range r)
 {
     switch (r) {
-    case POSITIVE: return "a positive number";
-    case NON_NEGATIVE: return "a number ≥ 0";
+    case POSITIVE:
+    case RADIUS: return "a positive number";
+    case NON_NEGATIVE:
+    case LENGTH:
+    case RADIANCE: return "a number ≥ 0";
     case UNIT_INTERVAL: return "a number in [0, 1]";
     default: return "a finite number";
     }
@@ -110,11 +113,43 @@ static const char *json_range_text(range r)
 static bool json_in_range(double v, range r)
 {
     switch (r) {
-    case POSITIVE: return v > 0.0;
-    case NON_NEGATIVE: return v >= 0.0;
+    case POSITIVE:
+    case RADIUS: return v > 0.0;
+    case NON_NEGATIVE:
+    case LENGTH:
+    case RADIANCE: return v >= 0.0;
     case UNIT_INTERVAL: return v >= 0.0 && v <= 1.0;
     default: return true;
     }
+}
+
+/* A value within its range but past one of rt's arithmetic limits (rt.h):
+ * the message names the limit and why it is there. */
+static rt_status json_check_limit(loader *ld, const char *path, range r, double v)
+{
+    char shown[TEXT_DOUBLE_SIZE];
+    const char *what = NULL, *why = "so that squared distances stay finite";
+    double limit = RT_MAX_COORDINATE;
+    if (r == RADIUS && v < RT_MIN_RADIUS)
+        return json_fail(ld, RT_ERR_INVALID, path,
+                         "%s is less than %g, the smallest radius rt takes (so that R² stays a "
+                         "normal double)",
+                         text_double(shown, v), RT_MIN_RADIUS);
+    if (r == COORDINATE && fabs(v) > RT_MAX_COORDINATE)
+        what = "coordinate";
+    else if (r == RADIUS && v > RT_MAX_COORDINATE)
+        what = "radius";
+    else if (r == LENGTH && v > RT_MAX_COORDINATE)
+        what = "length";
+    else if (r == RADIANCE && v > RT_MAX_RADIANCE) {
+        what = "radiance or power";
+        why = "so that every pixel stays finite in 32-bit float output";
+        limit = RT_MAX_RADIANCE;
+    }
+    if (!what)
+        return RT_OK;
+    return json_fail(ld, RT_ERR_INVALID, path, "%s is beyond %s%g, the largest %s rt takes (%s)",
+                     text_double(shown, v), r == COORDINATE ? "±" : "", limit, what, why);
 }
 
 rt_status json_number_value(loader *ld, const cJSON *item, const char *path, range r, double *out)
@@ -126,8 +161,11 @@ rt_status json_number_value(loader *ld, const cJSON *item, const char *path, ran
     if (!isfinite(v))
         return json_fail(ld, RT_ERR_INVALID, path, "expected %s, got a non-finite number",
                          json_range_text(r));
+    char shown[TEXT_DOUBLE_SIZE];
     if (!json_in_range(v, r))
-        return json_fail(ld, RT_ERR_INVALID, path, "expected %s, got %g", json_range_text(r), v);
+        return json_fail(ld, RT_ERR_INVALID, path, "expected %s, got %s", json_range_text(r),
+                         text_double(shown, v));
+    CHECK(json_check_limit(ld, path, r, v));
     *out = v;
     return RT_OK;
 }

@@ -41,13 +41,13 @@ static rt_status load_camera(loader *ld, const cJSON *item)
     rt_camera *c = &ld->scene->camera;
     CHECK(json_require_object(ld, item, "camera"));
     CHECK(json_check_keys(ld, item, "camera", keys));
-    CHECK(json_read_vec3(ld, item, "camera", "position", ANY, &c->position));
-    CHECK(json_read_vec3(ld, item, "camera", "look_at", ANY, &c->look_at));
-    CHECK(json_read_vec3(ld, item, "camera", "up", ANY, &c->up));
+    CHECK(json_read_vec3(ld, item, "camera", "position", COORDINATE, &c->position));
+    CHECK(json_read_vec3(ld, item, "camera", "look_at", COORDINATE, &c->look_at));
+    CHECK(json_read_vec3(ld, item, "camera", "up", COORDINATE, &c->up));
     CHECK(json_read_number(ld, item, "camera", "fov", ANY, &c->fov));
-    CHECK(json_read_number(ld, item, "camera", "aperture", NON_NEGATIVE, &c->aperture));
-    CHECK(json_read_number(ld, item, "camera", "focus_distance", NON_NEGATIVE, &c->focus_distance));
-    CHECK(json_read_number(ld, item, "camera", "near", NON_NEGATIVE, &c->near));
+    CHECK(json_read_number(ld, item, "camera", "aperture", LENGTH, &c->aperture));
+    CHECK(json_read_number(ld, item, "camera", "focus_distance", LENGTH, &c->focus_distance));
+    CHECK(json_read_number(ld, item, "camera", "near", LENGTH, &c->near));
     return RT_OK;
 }
 
@@ -70,11 +70,12 @@ static rt_status load_integrator(loader *ld, const cJSON *item)
     CHECK(json_read_bool(ld, item, "integrator", "light_sampling", &in->light_sampling));
     CHECK(json_read_bool(ld, item, "integrator", "caustics", &in->caustics));
     CHECK(json_read_number(ld, item, "integrator", "caustic_paths", ANY, &in->caustic_paths));
+    char shown[TEXT_DOUBLE_SIZE];
     if (!(in->caustic_paths > 0.0 && in->caustic_paths <= 1.0))
         return json_fail(ld, RT_ERR_INVALID, "integrator.caustic_paths",
-                         "expected a share of samples in (0, 1], got %g (\"caustics\": false "
+                         "expected a share of samples in (0, 1], got %s (\"caustics\": false "
                          "turns light paths off)",
-                         in->caustic_paths);
+                         text_double(shown, in->caustic_paths));
     CHECK(json_read_choice(ld, item, "integrator", "sampler", samplers, &sampler));
     CHECK(json_read_choice(ld, item, "integrator", "filter", filters, &filter));
     CHECK(json_read_bool(ld, item, "integrator", "jitter", &in->jitter));
@@ -162,7 +163,7 @@ static rt_status load_material(loader *ld, const cJSON *item, const char *path)
     CHECK(json_read_number(ld, item, path, "ior", POSITIVE, &m.ior));
     CHECK(json_read_choice(ld, item, path, "fresnel", fresnels, &fresnel));
     m.fresnel = (rt_fresnel)fresnel;
-    CHECK(json_read_colour(ld, item, path, "emission", NON_NEGATIVE, &m.emission));
+    CHECK(json_read_colour(ld, item, path, "emission", RADIANCE, &m.emission));
     if (m.type != RT_MATERIAL_DIELECTRIC && (cJSON_GetObjectItemCaseSensitive(item, "ior") ||
                                              cJSON_GetObjectItemCaseSensitive(item, "fresnel"))) {
         char where[PATH_SIZE];
@@ -227,19 +228,23 @@ static rt_status load_sphere_light(loader *ld, const cJSON *item, const char *pa
         return json_fail(ld, RT_ERR_INVALID, path, "give exactly one of \"radiance\" or \"power\"");
     rt_vec3 center = {0, 0, 0}, emission = {0, 0, 0};
     double radius = 1.0;
-    CHECK(json_read_vec3(ld, item, path, "center", ANY, &center));
-    CHECK(json_read_number(ld, item, path, "radius", POSITIVE, &radius));
+    CHECK(json_read_vec3(ld, item, path, "center", COORDINATE, &center));
+    CHECK(json_read_number(ld, item, path, "radius", RADIUS, &radius));
     if (has_radiance) {
-        CHECK(json_read_colour(ld, item, path, "radiance", NON_NEGATIVE, &emission));
+        CHECK(json_read_colour(ld, item, path, "radiance", RADIANCE, &emission));
     } else {
         rt_vec3 power = {0, 0, 0};
-        CHECK(json_read_colour(ld, item, path, "power", NON_NEGATIVE, &power));
+        CHECK(json_read_colour(ld, item, path, "power", RADIANCE, &power));
         emission = vec3_scale(power, 1.0 / (4.0 * M_PI * M_PI * radius * radius));
-        if (!vec3_is_finite(emission)) {
-            char where[PATH_SIZE];
+        if (vec3_max_component(emission) > RT_MAX_RADIANCE) {
+            char where[PATH_SIZE], shown[TEXT_DOUBLE_SIZE];
             json_child_path(where, path, "power");
             return json_fail(ld, RT_ERR_INVALID, where,
-                             "the radiance P/(4π²R²) overflows for radius %g", radius);
+                             "the radiance P/(4π²R²) = %g for radius %s is beyond %g, the largest "
+                             "radiance rt takes (so that every pixel stays finite in 32-bit float "
+                             "output)",
+                             vec3_max_component(emission), text_double(shown, radius),
+                             RT_MAX_RADIANCE);
         }
     }
     rt_material m = {.type = RT_MATERIAL_DIFFUSE, .albedo = {0, 0, 0}, .emission = emission};
@@ -264,8 +269,8 @@ static rt_status load_light(loader *ld, const cJSON *item, const char *path)
     CHECK(json_require(ld, item, path, "position"));
     CHECK(json_require(ld, item, path, "power"));
     rt_point_light light = {{0, 0, 0}, {0, 0, 0}};
-    CHECK(json_read_vec3(ld, item, path, "position", ANY, &light.position));
-    CHECK(json_read_colour(ld, item, path, "power", NON_NEGATIVE, &light.power));
+    CHECK(json_read_vec3(ld, item, path, "position", COORDINATE, &light.position));
+    CHECK(json_read_colour(ld, item, path, "power", RADIANCE, &light.power));
     if (rt_scene_add_point_light(ld->scene, &light) < 0)
         return json_fail(ld, RT_ERR_NOMEM, path, "more than %d lights", RT_MAX_LIGHTS);
     return RT_OK;
@@ -287,6 +292,48 @@ static rt_status load_array(loader *ld, const cJSON *item, const char *name, int
         json_index_path(path, name, index);
         CHECK(load_one(ld, entry, path));
     }
+    return RT_OK;
+}
+
+/* Entries of `array` whose "type" is `type`. */
+static int count_of_type(const cJSON *array, const char *type)
+{
+    int count = 0;
+    for (const cJSON *entry = array->child; entry; entry = entry->next) {
+        const cJSON *t = cJSON_GetObjectItemCaseSensitive(entry, "type");
+        count += cJSON_IsString(t) && strcmp(t->valuestring, type) == 0;
+    }
+    return count;
+}
+
+/* Each sphere light makes a material and a sphere of its own: checked on
+ * the whole file, so that the message names the real cause (the lights)
+ * rather than whichever entry crosses the limit. */
+static rt_status check_sphere_light_materials(loader *ld, const cJSON *lights)
+{
+    if (!cJSON_IsArray(lights) || cJSON_GetArraySize(lights) > RT_MAX_LIGHTS)
+        return RT_OK; /* load_array's message */
+    int sphere_lights = count_of_type(lights, "sphere");
+    int materials = ld->scene->material_count;
+    if ((long)sphere_lights + materials > RT_MAX_MATERIALS)
+        return json_fail(ld, RT_ERR_NOMEM, "lights",
+                         "%d sphere lights and %d materials: more than the %d materials rt takes "
+                         "(each sphere light makes a material of its own)",
+                         sphere_lights, materials, RT_MAX_MATERIALS);
+    return RT_OK;
+}
+
+static rt_status check_spheres(loader *ld, const cJSON *objects)
+{
+    if (!cJSON_IsArray(objects) || cJSON_GetArraySize(objects) > RT_MAX_OBJECTS)
+        return RT_OK; /* load_array's message */
+    int spheres = count_of_type(objects, "sphere");
+    int sphere_lights = ld->scene->sphere_count;
+    if ((long)spheres + sphere_lights > RT_MAX_OBJECTS)
+        return json_fail(ld, RT_ERR_NOMEM, "objects",
+                         "%d spheres and %d sphere lights: more than the %d spheres rt takes "
+                         "(sphere lights count as spheres)",
+                         spheres, sphere_lights, RT_MAX_OBJECTS);
     return RT_OK;
 }
 
@@ -317,13 +364,17 @@ static rt_status load_root(loader *ld, const cJSON *root)
         CHECK(load_camera(ld, section));
     if ((section = cJSON_GetObjectItemCaseSensitive(root, "integrator")))
         CHECK(load_integrator(ld, section));
-    CHECK(json_read_colour(ld, root, "", "background", NON_NEGATIVE, &ld->scene->background));
+    CHECK(json_read_colour(ld, root, "", "background", RADIANCE, &ld->scene->background));
     if ((section = cJSON_GetObjectItemCaseSensitive(root, "materials")))
         CHECK(load_materials(ld, section));
-    if ((section = cJSON_GetObjectItemCaseSensitive(root, "lights")))
+    if ((section = cJSON_GetObjectItemCaseSensitive(root, "lights"))) {
+        CHECK(check_sphere_light_materials(ld, section));
         CHECK(load_array(ld, section, "lights", RT_MAX_LIGHTS, load_light));
-    if ((section = cJSON_GetObjectItemCaseSensitive(root, "objects")))
+    }
+    if ((section = cJSON_GetObjectItemCaseSensitive(root, "objects"))) {
+        CHECK(check_spheres(ld, section));
         CHECK(load_array(ld, section, "objects", RT_MAX_OBJECTS, load_object));
+    }
     return rt_scene_validate(ld->scene, ld->name, ld->err);
 }
 

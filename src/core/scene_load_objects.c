@@ -16,7 +16,8 @@ rt_status add_sphere(loader *ld, const char *path, rt_vec3 center, double radius
 {
     rt_sphere s = {center, radius, material};
     if (rt_scene_add_sphere(ld->scene, &s) < 0)
-        return json_fail(ld, RT_ERR_NOMEM, path, "more than %d objects", RT_MAX_OBJECTS);
+        return json_fail(ld, RT_ERR_NOMEM, path, "more than %d spheres (sphere lights count as spheres)",
+                         RT_MAX_OBJECTS);
     return RT_OK;
 }
 
@@ -81,8 +82,8 @@ static rt_status load_sphere_object(loader *ld, const cJSON *item, const char *p
     rt_vec3 center = {0, 0, 0};
     double radius = 1.0;
     int material = 0;
-    CHECK(json_read_vec3(ld, item, path, "center", ANY, &center));
-    CHECK(json_read_number(ld, item, path, "radius", POSITIVE, &radius));
+    CHECK(json_read_vec3(ld, item, path, "center", COORDINATE, &center));
+    CHECK(json_read_number(ld, item, path, "radius", RADIUS, &radius));
     CHECK(material_reference(ld, item, path, &material));
     return add_sphere(ld, path, center, radius, material);
 }
@@ -95,8 +96,8 @@ static rt_status load_plane(loader *ld, const cJSON *item, const char *path)
     CHECK(json_require(ld, item, path, "point"));
     CHECK(json_require(ld, item, path, "normal"));
     rt_plane plane = {{0, 0, 0}, {0, 1, 0}, 1.0, 0};
-    CHECK(json_read_vec3(ld, item, path, "point", ANY, &plane.point));
-    CHECK(json_read_vec3(ld, item, path, "normal", ANY, &plane.normal));
+    CHECK(json_read_vec3(ld, item, path, "point", COORDINATE, &plane.point));
+    CHECK(json_read_vec3(ld, item, path, "normal", COORDINATE, &plane.normal));
     CHECK(json_read_number(ld, item, path, "uv_scale", POSITIVE, &plane.uv_scale));
     if (!(vec3_norm(plane.normal) > 0.0) || !isfinite(vec3_norm(plane.normal))) {
         char where[PATH_SIZE];
@@ -111,7 +112,7 @@ static rt_status load_plane(loader *ld, const cJSON *item, const char *path)
 
 static rt_status one_vertex(loader *ld, const cJSON *item, const char *path, void *out)
 {
-    return json_vec3_value(ld, item, path, ANY, out);
+    return json_vec3_value(ld, item, path, COORDINATE, out);
 }
 
 static rt_status one_uv(loader *ld, const cJSON *item, const char *path, void *out)
@@ -155,7 +156,7 @@ static rt_status load_transform(loader *ld, const cJSON *parent, const char *par
     CHECK(json_check_keys(ld, item, path, keys));
     CHECK(json_read_colour(ld, item, path, "scale", ANY, &o->scale));
     CHECK(json_read_vec3(ld, item, path, "rotate", ANY, &o->rotate_degrees));
-    CHECK(json_read_vec3(ld, item, path, "translate", ANY, &o->translate));
+    CHECK(json_read_vec3(ld, item, path, "translate", COORDINATE, &o->translate));
     if (o->scale.x == 0.0 || o->scale.y == 0.0 || o->scale.z == 0.0) {
         char where[PATH_SIZE];
         json_child_path(where, path, "scale");

@@ -5,12 +5,22 @@
 #include "internal/vec3.h"
 #include "internal/text.h"
 
+/* Finite and within rt's coordinate limit (rt.h). */
+static bool within_coordinates(rt_vec3 v)
+{
+    return vec3_is_finite(v) && vec3_max_abs(v) <= RT_MAX_COORDINATE;
+}
+
 static rt_status validate_camera(const rt_camera *c, const char *name, rt_error *err)
 {
-    if (!vec3_is_finite(c->position) || !vec3_is_finite(c->look_at) || !vec3_is_finite(c->up))
-        return rt_error_format(err, "%s: camera: position, look_at and up must be finite", name);
+    if (!within_coordinates(c->position) || !within_coordinates(c->look_at) ||
+        !within_coordinates(c->up))
+        return rt_error_format(err, "%s: camera: position, look_at and up must be finite, within ±%g",
+                               name, RT_MAX_COORDINATE);
+    char shown[TEXT_DOUBLE_SIZE];
     if (!(c->fov > 0.0 && c->fov < 180.0))
-        return rt_error_format(err, "%s: camera.fov: expected degrees in (0, 180), got %g", name, c->fov);
+        return rt_error_format(err, "%s: camera.fov: expected degrees in (0, 180), got %s", name,
+                               text_double(shown, c->fov));
     rt_vec3 view = vec3_sub(c->look_at, c->position);
     if (vec3_norm2(view) == 0.0 || !isfinite(vec3_norm2(view)))
         return rt_error_format(err, "%s: camera.look_at: must differ from camera.position", name);
@@ -19,9 +29,15 @@ static rt_status validate_camera(const rt_camera *c, const char *name, rt_error 
     rt_vec3 side = vec3_cross(vec3_normalize(view), vec3_normalize(c->up));
     if (vec3_norm(side) < 1e-9)
         return rt_error_format(err, "%s: camera.up: parallel to the view direction", name);
-    if (!(c->aperture >= 0.0) || !(c->focus_distance >= 0.0) || !(c->near >= 0.0) ||
-        !isfinite(c->aperture + c->focus_distance + c->near))
-        return rt_error_format(err, "%s: camera: aperture, focus_distance and near must be ≥ 0", name);
+    const struct {
+        const char *key;
+        double value;
+    } lengths[] = {{"aperture", c->aperture}, {"focus_distance", c->focus_distance}, {"near", c->near}};
+    for (int i = 0; i < 3; i++)
+        if (!(lengths[i].value >= 0.0 && lengths[i].value <= RT_MAX_COORDINATE))
+            return rt_error_format(err, "%s: camera.%s: expected a length in [0, %g], got %s", name,
+                                   lengths[i].key, RT_MAX_COORDINATE,
+                                   text_double(shown, lengths[i].value));
     return RT_OK;
 }
 
@@ -30,9 +46,11 @@ static bool unit_colour(rt_vec3 c)
     return c.x >= 0.0 && c.x <= 1.0 && c.y >= 0.0 && c.y <= 1.0 && c.z >= 0.0 && c.z <= 1.0;
 }
 
-static bool non_negative_colour(rt_vec3 c)
+/* Radiance, emission, background or power: ≥ 0 and within rt's limit. */
+static bool radiance_ok(rt_vec3 c)
 {
-    return vec3_is_finite(c) && c.x >= 0.0 && c.y >= 0.0 && c.z >= 0.0;
+    return vec3_is_finite(c) && c.x >= 0.0 && c.y >= 0.0 && c.z >= 0.0 &&
+           vec3_max_component(c) <= RT_MAX_RADIANCE;
 }
 
 static bool material_ok(const rt_scene *scene, int material)
@@ -97,21 +115,26 @@ rt_status rt_scene_validate(const rt_scene *scene, const char *name, rt_error *e
         !(in->caustic_paths > 0.0 && in->caustic_paths <= 1.0))
         return rt_error_format(err,
                        "%s: integrator: spp, max_depth, min_spp, target_error or caustic_paths out of range", name);
-    if (!non_negative_colour(scene->background))
-        return rt_error_format(err, "%s: background: expected a finite colour ≥ 0", name);
+    if (!radiance_ok(scene->background))
+        return rt_error_format(err, "%s: background: expected a colour in [0, %g]", name,
+                               RT_MAX_RADIANCE);
     for (int i = 0; i < scene->material_count; i++) {
         const rt_material *m = &scene->materials[i];
         if (!unit_colour(m->albedo))
             return rt_error_format(err, "%s: materials.%s.albedo: expected values in [0, 1]", name, m->name);
-        if (!non_negative_colour(m->emission))
-            return rt_error_format(err, "%s: materials.%s.emission: expected finite values ≥ 0", name, m->name);
+        if (!radiance_ok(m->emission))
+            return rt_error_format(err, "%s: materials.%s.emission: expected values in [0, %g]", name,
+                                   m->name, RT_MAX_RADIANCE);
         if (m->type == RT_MATERIAL_DIELECTRIC && !(m->ior > 0.0 && isfinite(m->ior)))
             return rt_error_format(err, "%s: materials.%s.ior: expected a positive number", name, m->name);
     }
     for (int i = 0; i < scene->sphere_count; i++) {
         const rt_sphere *s = &scene->spheres[i];
-        if (!vec3_is_finite(s->center) || !(s->radius > 0.0) || !isfinite(s->radius))
-            return rt_error_format(err, "%s: sphere %d: needs a finite centre and a positive radius", name, i);
+        if (!within_coordinates(s->center) || !(s->radius >= RT_MIN_RADIUS) ||
+            !(s->radius <= RT_MAX_COORDINATE))
+            return rt_error_format(err,
+                                   "%s: sphere %d: needs a centre within ±%g and a radius in [%g, %g]",
+                                   name, i, RT_MAX_COORDINATE, RT_MIN_RADIUS, RT_MAX_COORDINATE);
         if (s->material < 0 || s->material >= scene->material_count)
             return rt_error_format(err, "%s: sphere %d: material index %d out of range", name, i, s->material);
     }
@@ -120,8 +143,10 @@ rt_status rt_scene_validate(const rt_scene *scene, const char *name, rt_error *e
         return status;
     for (int i = 0; i < scene->point_light_count; i++) {
         const rt_point_light *l = &scene->point_lights[i];
-        if (!vec3_is_finite(l->position) || !non_negative_colour(l->power))
-            return rt_error_format(err, "%s: lights[%d]: needs a finite position and a power ≥ 0", name, i);
+        if (!within_coordinates(l->position) || !radiance_ok(l->power))
+            return rt_error_format(err,
+                                   "%s: lights[%d]: needs a position within ±%g and a power in [0, %g]",
+                                   name, i, RT_MAX_COORDINATE, RT_MAX_RADIANCE);
     }
     return RT_OK;
 }

@@ -3,6 +3,7 @@
 
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 
 void text_format(char *out, size_t size, const char *fmt, ...)
 {
@@ -26,4 +27,15 @@ rt_status rt_error_format(rt_error *err, const char *fmt, ...)
         if ((unsigned char)*c < 0x20)
             *c = '?';
     return RT_ERR_INVALID;
+}
+
+const char *text_double(char *out, double v)
+{
+    for (int digits = 6; digits < 17; digits++) {
+        snprintf(out, TEXT_DOUBLE_SIZE, "%.*g", digits, v);
+        if (strtod(out, NULL) == v)
+            return out;
+    }
+    snprintf(out, TEXT_DOUBLE_SIZE, "%.17g", v);
+    return out;
 }

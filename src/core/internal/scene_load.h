@@ -28,7 +28,18 @@ typedef struct loader {
     int material_names;
 } loader;
 
-typedef enum range { ANY, POSITIVE, NON_NEGATIVE, UNIT_INTERVAL } range;
+/* ANY is any finite number; the last four add rt's arithmetic limits
+ * (rt.h) to "finite", "positive" and "≥ 0". */
+typedef enum range {
+    ANY,
+    POSITIVE,
+    NON_NEGATIVE,
+    UNIT_INTERVAL,
+    COORDINATE, /* |v| ≤ RT_MAX_COORDINATE */
+    RADIUS,     /* RT_MIN_RADIUS ≤ v ≤ RT_MAX_COORDINATE */
+    LENGTH,     /* 0 ≤ v ≤ RT_MAX_COORDINATE */
+    RADIANCE    /* 0 ≤ v ≤ RT_MAX_RADIANCE: emission, radiance, background, power */
+} range;
 
 #define CHECK(expr)                                                                                \
     do {                                                                                           \

@@ -15,6 +15,12 @@ void text_format(char *out, size_t size, const char *fmt, ...);
 /* The same with the arguments as a va_list. */
 void text_vformat(char *out, size_t size, const char *fmt, va_list args);
 
+/* The shortest decimal form of v that reads back as v ("%.17g" at most):
+ * 1.0000001 shows as such, not as %g's "1". Returns out, which has room
+ * for TEXT_DOUBLE_SIZE characters. */
+#define TEXT_DOUBLE_SIZE 32
+const char *text_double(char *out, double v);
+
 /* Formats a one-line message into err->message: cut at RT_ERROR_SIZE,
  * control characters (from names in a file) shown as '?'. Returns
  * RT_ERR_INVALID, the status of most messages, so that a check can end
