@@ -193,7 +193,7 @@ static const bad_case bad_cases[] = {
      "\"power\": 1}]}",
      RT_ERR_INVALID,
      "bad.json: lights[0].power: the radiance P/(4π²R²) = 2.53303e+38 for radius 1e-20 "
-     "is beyond 1e+30, the largest radiance rt takes (so that every pixel stays finite in 32-bit "
+     "is beyond 1e+20, the largest radiance rt takes (so that every pixel stays finite in 32-bit "
      "float output)",
      NULL},
 
@@ -239,22 +239,22 @@ static const bad_case bad_cases[] = {
      "(so that squared distances stay finite)",
      NULL},
     {"{\"materials\": {\"lamp\": {\"type\": \"diffuse\", \"emission\": 1e39}}}", RT_ERR_INVALID,
-     "bad.json: materials.lamp.emission: 1e+39 is beyond 1e+30, the largest radiance or power rt "
+     "bad.json: materials.lamp.emission: 1e+39 is beyond 1e+20, the largest radiance rt "
      "takes (so that every pixel stays finite in 32-bit float output)",
      NULL},
     {"{\"lights\": [{\"type\": \"point\", \"position\": [0, 0, 0], \"power\": 1e308}]}",
      RT_ERR_INVALID,
-     "bad.json: lights[0].power: 1e+308 is beyond 1e+30, the largest radiance or power rt takes "
+     "bad.json: lights[0].power: 1e+308 is beyond 1e+30, the largest power rt takes "
      "(so that every pixel stays finite in 32-bit float output)",
      NULL},
     {"{\"lights\": [{\"type\": \"sphere\", \"center\": [0, 0, 0], \"radius\": 1, "
-     "\"radiance\": [1, 1, 2e30]}]}",
+     "\"radiance\": [1, 1, 2e20]}]}",
      RT_ERR_INVALID,
-     "bad.json: lights[0].radiance[2]: 2e+30 is beyond 1e+30, the largest radiance or power rt "
+     "bad.json: lights[0].radiance[2]: 2e+20 is beyond 1e+20, the largest radiance rt "
      "takes (so that every pixel stays finite in 32-bit float output)",
      NULL},
     {"{\"background\": 1e308}", RT_ERR_INVALID,
-     "bad.json: background: 1e+308 is beyond 1e+30, the largest radiance or power rt takes (so "
+     "bad.json: background: 1e+308 is beyond 1e+20, the largest radiance rt takes (so "
      "that every pixel stays finite in 32-bit float output)",
      NULL},
     {"{\"lights\": [{\"type\": \"spot\", \"position\": [0, 0, 0], \"power\": 1}]}",

@@ -104,7 +104,8 @@ static const char *json_range_text(range r)
     case RADIUS: return "a positive number";
     case NON_NEGATIVE:
     case LENGTH:
-    case RADIANCE: return "a number ≥ 0";
+    case RADIANCE:
+    case POWER: return "a number ≥ 0";
     case UNIT_INTERVAL: return "a number in [0, 1]";
     default: return "a finite number";
     }
@@ -117,7 +118,8 @@ static bool json_in_range(double v, range r)
     case RADIUS: return v > 0.0;
     case NON_NEGATIVE:
     case LENGTH:
-    case RADIANCE: return v >= 0.0;
+    case RADIANCE:
+    case POWER: return v >= 0.0;
     case UNIT_INTERVAL: return v >= 0.0 && v <= 1.0;
     default: return true;
     }
@@ -141,10 +143,10 @@ static rt_status json_check_limit(loader *ld, const char *path, range r, double 
         what = "radius";
     else if (r == LENGTH && v > RT_MAX_COORDINATE)
         what = "length";
-    else if (r == RADIANCE && v > RT_MAX_RADIANCE) {
-        what = "radiance or power";
+    else if ((r == RADIANCE && v > RT_MAX_RADIANCE) || (r == POWER && v > RT_MAX_POWER)) {
+        what = r == RADIANCE ? "radiance" : "power";
         why = "so that every pixel stays finite in 32-bit float output";
-        limit = RT_MAX_RADIANCE;
+        limit = r == RADIANCE ? RT_MAX_RADIANCE : RT_MAX_POWER;
     }
     if (!what)
         return RT_OK;

@@ -58,17 +58,20 @@ typedef struct rt_error {
 #define RT_MAX_THREADS 256
 #define RT_NAME_SIZE 64
 
-/* Limits that keep the arithmetic finite (docs/scene-format.md, "Limits"):
- * coordinates and lengths up to 1e30, so that the squares, sums of squares
- * and products of three coordinates rt forms stay far inside a double and
- * the BVH's float boxes stay finite; sphere radii of at least 1e-30, so
- * that R² and (R/d)² stay normal doubles; emission, radiance, background and
- * light power up to 1e30, so that a pixel (a sum over at most 2 · 65536
- * lights of terms at most 4 times that) stays below FLT_MAX in every
- * 32-bit float output. */
+/* Limits that keep the arithmetic finite (docs/scene-format.md, "Numbers
+ * and their limits"): coordinates and lengths up to 1e30, so that squares,
+ * sums of squares and products of three coordinates stay far inside a
+ * double and the BVH's float boxes stay finite; sphere radii of at least
+ * 1e-30, so that R² and a light's (R/d)² ≥ 1e-122 stay normal and its
+ * solid-angle pdf squared (MIS) stays finite; emission, radiance and
+ * background up to 1e20 (a point light's P/(4πd²) is capped there), so
+ * that a sample (at most 2 · 65536 lights, each at most 4 · 1e20) times
+ * RT_MAX_SPP samples stays below FLT_MAX in the float display sums and in
+ * every 32-bit float output; light power up to 1e30 W. */
 #define RT_MAX_COORDINATE 1e30
 #define RT_MIN_RADIUS 1e-30
-#define RT_MAX_RADIANCE 1e30
+#define RT_MAX_RADIANCE 1e20
+#define RT_MAX_POWER 1e30
 
 /* ---------------------------------------------------------------- scene */
 

@@ -234,7 +234,7 @@ static rt_status load_sphere_light(loader *ld, const cJSON *item, const char *pa
         CHECK(json_read_colour(ld, item, path, "radiance", RADIANCE, &emission));
     } else {
         rt_vec3 power = {0, 0, 0};
-        CHECK(json_read_colour(ld, item, path, "power", RADIANCE, &power));
+        CHECK(json_read_colour(ld, item, path, "power", POWER, &power));
         emission = vec3_scale(power, 1.0 / (4.0 * M_PI * M_PI * radius * radius));
         if (vec3_max_component(emission) > RT_MAX_RADIANCE) {
             char where[PATH_SIZE], shown[TEXT_DOUBLE_SIZE];
@@ -270,7 +270,7 @@ static rt_status load_light(loader *ld, const cJSON *item, const char *path)
     CHECK(json_require(ld, item, path, "power"));
     rt_point_light light = {{0, 0, 0}, {0, 0, 0}};
     CHECK(json_read_vec3(ld, item, path, "position", COORDINATE, &light.position));
-    CHECK(json_read_colour(ld, item, path, "power", RADIANCE, &light.power));
+    CHECK(json_read_colour(ld, item, path, "power", POWER, &light.power));
     if (rt_scene_add_point_light(ld->scene, &light) < 0)
         return json_fail(ld, RT_ERR_NOMEM, path, "more than %d lights", RT_MAX_LIGHTS);
     return RT_OK;

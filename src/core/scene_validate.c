@@ -143,10 +143,12 @@ rt_status rt_scene_validate(const rt_scene *scene, const char *name, rt_error *e
         return status;
     for (int i = 0; i < scene->point_light_count; i++) {
         const rt_point_light *l = &scene->point_lights[i];
-        if (!within_coordinates(l->position) || !radiance_ok(l->power))
+        if (!within_coordinates(l->position) || !vec3_is_finite(l->power) ||
+            !(fmin(l->power.x, fmin(l->power.y, l->power.z)) >= 0.0) ||
+            vec3_max_component(l->power) > RT_MAX_POWER)
             return rt_error_format(err,
                                    "%s: lights[%d]: needs a position within ±%g and a power in [0, %g]",
-                                   name, i, RT_MAX_COORDINATE, RT_MAX_RADIANCE);
+                                   name, i, RT_MAX_COORDINATE, RT_MAX_POWER);
     }
     return RT_OK;
 }

@@ -3,6 +3,7 @@
 #ifndef RT_LIGHT_H
 #define RT_LIGHT_H
 
+#include <float.h>
 #include <stdbool.h>
 
 #include "ray.h"
@@ -49,7 +50,11 @@ typedef struct light_sample {
 } light_sample;
 
 /* Direction and the irradiance factor power/(4π d²) of a point light;
- * inline, as it is on the hot path of every lecture-1 pixel. */
+ * inline, as it is on the hot path of every lecture-1 pixel. The factor is
+ * capped at RT_MAX_RADIANCE per channel (the 1/d² of a light on a surface
+ * would make pixels infinite) and d² held above DBL_MIN (a light exactly at
+ * p gives a zero direction, so no light, rather than a NaN); neither
+ * changes a factor below the cap. */
 static inline light_sample point_light_sample(const rt_point_light *light, rt_vec3 p)
 {
     rt_vec3 to_light = vec3_sub(light->position, p);
@@ -58,11 +63,12 @@ static inline light_sample point_light_sample(const rt_point_light *light, rt_ve
      * is then a product: the pair is most of the latency of a lecture-1
      * shading point, and 1/d from 1/√d² would chain them. */
     double d = sqrt(d2);
-    double inv_d2 = 1.0 / d2;
+    double inv_d2 = 1.0 / max2(d2, DBL_MIN);
     light_sample s;
     s.direction = vec3_scale(to_light, d * inv_d2);
     s.distance = d;
-    s.radiance = vec3_scale(light->power, inv_d2 * (1.0 / (4.0 * M_PI)));
+    rt_vec3 e = vec3_scale(light->power, inv_d2 * (1.0 / (4.0 * M_PI)));
+    s.radiance = vec3(min2(e.x, RT_MAX_RADIANCE), min2(e.y, RT_MAX_RADIANCE), min2(e.z, RT_MAX_RADIANCE));
     s.pdf = 0.0;
     return s;
 }

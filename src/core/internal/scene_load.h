@@ -38,7 +38,8 @@ typedef enum range {
     COORDINATE, /* |v| ≤ RT_MAX_COORDINATE */
     RADIUS,     /* RT_MIN_RADIUS ≤ v ≤ RT_MAX_COORDINATE */
     LENGTH,     /* 0 ≤ v ≤ RT_MAX_COORDINATE */
-    RADIANCE    /* 0 ≤ v ≤ RT_MAX_RADIANCE: emission, radiance, background, power */
+    RADIANCE,   /* 0 ≤ v ≤ RT_MAX_RADIANCE: emission, radiance, background */
+    POWER       /* 0 ≤ v ≤ RT_MAX_POWER: a light's power */
 } range;
 
 #define CHECK(expr)                                                                                \
