@@ -1,7 +1,8 @@
 /* test_light.c — src/core/light.c's set-up: the constraints that spheres
  * cutting or containing a light put on it, found through a BVH, equal those
  * a scan of every sphere for every light finds (the code the BVH replaced,
- * kept here as the reference), field by field and in the same order. */
+ * kept here as the reference), field by field and in the same order, up to
+ * LIGHT_MAX_CONSTRAINTS per light. */
 #include <criterion/criterion.h>
 #include <math.h>
 #include <stdlib.h>
@@ -76,6 +77,8 @@ static void expect_same_constraints(const rt_scene *scene, const area_light *lig
         const area_light *light = &lights[seen++];
         cr_assert_eq(light->sphere, i);
         int n = brute_force_constraints(scene, i, expected);
+        if (n > LIGHT_MAX_CONSTRAINTS)
+            n = LIGHT_MAX_CONSTRAINTS; /* the first ones, in index order */
         cr_assert_eq(light->constraint_count, n, "light on sphere %d: %d constraints, expected %d",
                      i, light->constraint_count, n);
         for (int k = 0; k < n; k++) {
@@ -151,5 +154,42 @@ Test(light_setup, a_scene_without_emitters_has_no_lights)
     cr_assert_eq(area_lights_init(&light, &count, &light_of_sphere, &scene), RT_OK);
     cr_expect_eq(count, 0);
     cr_expect_eq(light_of_sphere, -1);
+    rt_scene_free(&scene);
+}
+
+/* A light cut by more spheres than it keeps: the first LIGHT_MAX_CONSTRAINTS
+ * in index order, skipping the spheres that do not cut it. */
+Test(light_setup, a_light_keeps_its_first_constraints)
+{
+    rt_scene scene;
+    rt_scene_init(&scene);
+    rt_material grey = {.type = RT_MATERIAL_DIFFUSE, .albedo = {0.5, 0.5, 0.5}};
+    rt_material lamp = {.type = RT_MATERIAL_DIFFUSE, .emission = {1, 1, 1}};
+    rt_scene_add_material(&scene, &grey);
+    rt_scene_add_material(&scene, &lamp);
+    rt_sphere light = {vec3(0, 0, 0), 1.0, 1};
+    rt_scene_add_sphere(&scene, &light);
+    int cutting = 0;
+    for (int i = 0; i < 300; i++) {
+        double a = 0.1 * i, z = cos(0.37 * i);
+        rt_vec3 on = vec3(sqrt(1 - z * z) * cos(a), sqrt(1 - z * z) * sin(a), z);
+        bool cuts = i % 3 != 0; /* every third well outside */
+        rt_sphere s = {vec3_scale(on, cuts ? 1.0 : 3.0), 0.05, 0};
+        rt_scene_add_sphere(&scene, &s);
+        cutting += cuts;
+    }
+    area_light lights[1];
+    int light_of_sphere[301], count = 0;
+    cr_assert_eq(area_lights_init(lights, &count, light_of_sphere, &scene), RT_OK);
+    cr_assert_eq(count, 1);
+    cr_assert_gt(cutting, LIGHT_MAX_CONSTRAINTS);
+    cr_assert_eq(lights[0].constraint_count, LIGHT_MAX_CONSTRAINTS);
+    int expected = 1;
+    for (int k = 0; k < LIGHT_MAX_CONSTRAINTS; k++, expected++) {
+        if ((expected - 1) % 3 == 0)
+            expected++; /* sphere 1 + i with i % 3 == 0 is outside */
+        cr_expect_eq(lights[0].constraints[k].sphere, expected, "constraint %d", k);
+    }
+    area_light_free(&lights[0]);
     rt_scene_free(&scene);
 }

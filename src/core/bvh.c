@@ -485,7 +485,7 @@ static bool node_overlaps(const bvh_node *n, const bvh_box *q)
 }
 
 bool bvh_each_overlap(const bvh *b, const bvh_box *query, bool (*visit)(void *context, uint32_t i),
-                      void *context)
+                      bool (*skip)(void *context, const float bounds[2][3]), void *context)
 {
     if (b->node_count == 0)
         return true;
@@ -494,7 +494,7 @@ bool bvh_each_overlap(const bvh *b, const bvh_box *query, bool (*visit)(void *co
     stack[depth++] = 0;
     while (depth > 0) {
         const bvh_node *n = &b->nodes[stack[--depth]];
-        if (!node_overlaps(n, query))
+        if (!node_overlaps(n, query) || (skip && skip(context, n->bounds)))
             continue;
         if (n->count > 0) {
             for (uint32_t k = 0; k < n->count; k++)

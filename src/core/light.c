@@ -80,55 +80,64 @@ static bvh_box sphere_box(const rt_sphere *s)
     return b;
 }
 
-/* Sphere indices whose boxes meet one light's, gathered by the BVH. */
-typedef struct candidates {
-    uint32_t *index;
-    size_t count, capacity;
-} candidates;
+/* One light's search through the BVH: the smallest indices of the spheres
+ * that put a constraint on it, at most LIGHT_MAX_CONSTRAINTS, ascending. */
+typedef struct search {
+    const rt_scene *scene;
+    const area_light *light;
+    int kept[LIGHT_MAX_CONSTRAINTS];
+    int count;
+} search;
 
-static bool add_candidate(void *context, uint32_t i)
+/* A node whose box lies well inside the light holds only spheres inside
+ * it, which change nothing (constraint_of): skipped, so that a big light
+ * costs the spheres near its surface rather than every sphere it holds.
+ * The margin (1e-9 of R) keeps the rounding of constraint_of's distances
+ * from ever calling such a sphere a cut. */
+static bool inside_light(void *context, const float bounds[2][3])
 {
-    candidates *c = context;
-    if (c->count == c->capacity) {
-        size_t capacity = c->capacity ? 2 * c->capacity : 64;
-        uint32_t *grown = realloc(c->index, sizeof *grown * capacity);
-        if (!grown)
-            return false;
-        c->index = grown;
-        c->capacity = capacity;
+    const search *f = context;
+    const double center[3] = {f->light->center.x, f->light->center.y, f->light->center.z};
+    double far2 = 0.0;
+    for (int a = 0; a < 3; a++) {
+        double far = fmax(fabs(bounds[0][a] - center[a]), fabs(bounds[1][a] - center[a]));
+        far2 += far * far;
     }
-    c->index[c->count++] = i;
+    double inner = f->light->radius * (1.0 - 1e-9);
+    return far2 < inner * inner;
+}
+
+/* Keeps sphere i if it constrains the light and is among the smallest
+ * indices so far (an insertion into the short sorted list). */
+static bool consider(void *context, uint32_t i)
+{
+    search *f = context;
+    light_constraint c;
+    if (!constraint_of(f->light, &f->scene->spheres[i], (int)i, &c))
+        return true;
+    if (f->count == LIGHT_MAX_CONSTRAINTS && (int)i > f->kept[f->count - 1])
+        return true;
+    int at = f->count < LIGHT_MAX_CONSTRAINTS ? f->count++ : f->count - 1;
+    for (; at > 0 && f->kept[at - 1] > (int)i; at--)
+        f->kept[at] = f->kept[at - 1];
+    f->kept[at] = (int)i;
     return true;
 }
 
-static int compare_index(const void *a, const void *b)
-{
-    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
-    return (x > y) - (x < y);
-}
-
 /* One light's constraints, from the spheres whose boxes meet its box,
- * taken in index order: the order a scan of every sphere gives, which
+ * in index order: the order a scan of every sphere gives, which
  * light_target's ties and the caustic caps depend on. */
-static rt_status light_constraints(area_light *light, const rt_scene *scene, const bvh *tree,
-                                   candidates *found)
+static rt_status light_constraints(area_light *light, const rt_scene *scene, const bvh *tree)
 {
-    found->count = 0;
+    search found = {scene, light, {0}, 0};
     bvh_box box = sphere_box(&scene->spheres[light->sphere]);
-    if (!bvh_each_overlap(tree, &box, add_candidate, found))
-        return RT_ERR_NOMEM;
-    qsort(found->index, found->count, sizeof *found->index, compare_index);
-    light_constraint c;
-    int count = 0;
-    for (size_t k = 0; k < found->count; k++)
-        count += constraint_of(light, &scene->spheres[found->index[k]], (int)found->index[k], &c);
-    light->constraints = calloc((size_t)count + 1, sizeof *light->constraints);
+    bvh_each_overlap(tree, &box, consider, inside_light, &found);
+    light->constraints = calloc((size_t)found.count + 1, sizeof *light->constraints);
     if (!light->constraints)
         return RT_ERR_NOMEM;
-    for (size_t k = 0; k < found->count; k++)
-        light->constraint_count += constraint_of(light, &scene->spheres[found->index[k]],
-                                                 (int)found->index[k],
-                                                 &light->constraints[light->constraint_count]);
+    for (int k = 0; k < found.count; k++)
+        constraint_of(light, &scene->spheres[found.kept[k]], found.kept[k], &light->constraints[k]);
+    light->constraint_count = found.count;
     return RT_OK;
 }
 
@@ -137,7 +146,6 @@ rt_status area_lights_init(area_light *lights, int *count, int *light_of_sphere,
 {
     *count = 0;
     bvh tree = {0};
-    candidates found = {0};
     rt_status status = RT_OK;
     int emitters = 0;
     for (int i = 0; i < scene->sphere_count; i++)
@@ -161,9 +169,8 @@ rt_status area_lights_init(area_light *lights, int *count, int *light_of_sphere,
         area_light *light = &lights[(*count)++];
         *light = (area_light){.sphere = i, .center = s->center, .radius = s->radius,
                               .radiance = emission};
-        status = light_constraints(light, scene, &tree, &found);
+        status = light_constraints(light, scene, &tree);
     }
-    free(found.index);
     bvh_free(&tree);
     return status;
 }

@@ -69,10 +69,11 @@ void bvh_free(bvh *b);
 
 /* Calls visit(context, i) for every primitive i whose box may overlap
  * `query` (closed boxes: touching counts; a leaf's primitives are visited
- * when the leaf's box overlaps), in tree order, until visit returns false.
- * False when a visit did. */
+ * when the leaf's box overlaps), in tree order, until visit returns false,
+ * and skips a whole subtree when skip (if not NULL) says its node's bounds
+ * hold nothing the caller wants. False when a visit returned false. */
 bool bvh_each_overlap(const bvh *b, const bvh_box *query, bool (*visit)(void *context, uint32_t i),
-                      void *context);
+                      bool (*skip)(void *context, const float bounds[2][3]), void *context);
 
 /* The ray as the slab test wants it: reciprocal direction and, per axis,
  * which corner the ray enters by. */

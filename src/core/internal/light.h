@@ -22,6 +22,14 @@ typedef struct light_constraint {
     double inside_radius, outside_radius;
 } light_constraint;
 
+/* A light keeps the first LIGHT_MAX_CONSTRAINTS spheres (in index order)
+ * that cut or contain it. Any subset is still a bound of the reachable part
+ * (the part reachable from p lies in every constraint's part on p's side),
+ * so sampling stays unbiased; more cuts would only tighten the bound, at a
+ * cost of memory and of time per sample that grows with their number (ten
+ * thousand coincident lights cut one another 10^8 times). */
+#define LIGHT_MAX_CONSTRAINTS 64
+
 typedef struct area_light {
     int sphere; /* index in rt_scene.spheres */
     rt_vec3 center;
@@ -32,12 +40,13 @@ typedef struct area_light {
 } area_light;
 
 /* One light per emissive sphere of `scene`, in sphere order, each with the
- * spheres that cut or contain it (in index order), found through a BVH over
- * the spheres: O((L + S) log S + the pairs whose boxes meet) rather than a
- * scan of every sphere for every light. `lights` has room for every
- * emissive sphere; light_of_sphere[i] is sphere i's light or -1. *count
- * lights hold constraints to free (area_light_free), also on failure
- * (RT_ERR_NOMEM). */
+ * first LIGHT_MAX_CONSTRAINTS spheres (in index order) that cut or contain
+ * it, found through a BVH over the spheres that skips subtrees lying inside
+ * the light: O((L + S) log S + the pairs whose boxes meet near a light's
+ * surface) rather than a scan of every sphere for every light. `lights` has
+ * room for every emissive sphere; light_of_sphere[i] is sphere i's light or
+ * -1. *count lights hold constraints to free (area_light_free), also on
+ * failure (RT_ERR_NOMEM). */
 rt_status area_lights_init(area_light *lights, int *count, int *light_of_sphere,
                            const rt_scene *scene);
 void area_light_free(area_light *light);
