@@ -27,7 +27,10 @@ typedef struct light_constraint {
  * (the part reachable from p lies in every constraint's part on p's side),
  * so sampling stays unbiased; more cuts would only tighten the bound, at a
  * cost of memory and of time per sample that grows with their number (ten
- * thousand coincident lights cut one another 10^8 times). */
+ * thousand coincident lights cut one another 10^8 times). The caustic
+ * paths' caps (caustic.c) use the same ones: a light path that starts
+ * inside a sphere left out is stopped by it and dropped, as for the cuts
+ * beyond CAUSTIC_MAX_CAPS. */
 #define LIGHT_MAX_CONSTRAINTS 64
 
 typedef struct area_light {
