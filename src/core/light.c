@@ -9,6 +9,7 @@
 
 #include <stdlib.h>
 
+#include "internal/bvh.h"
 #include "internal/sampling.h"
 #include "internal/sphere.h"
 
@@ -34,50 +35,144 @@ static void cap_bound(const area_light *light, rt_vec3 u, double x, rt_vec3 *cen
     }
 }
 
-rt_status area_light_init(area_light *light, const rt_scene *scene, int sphere)
+/* The constraint sphere `other` puts on the light (centre C, radius R),
+ * false when it puts none: a sphere apart from the light, or inside it,
+ * changes nothing. */
+static bool constraint_of(const area_light *light, const rt_sphere *other, int index,
+                          light_constraint *c)
 {
-    const rt_sphere *ls = &scene->spheres[sphere];
-    *light = (area_light){.sphere = sphere, .center = ls->center, .radius = ls->radius,
-                          .radiance = scene->materials[ls->material].emission};
-    for (int pass = 0; pass < 2; pass++) {
-        int count = 0;
-        for (int i = 0; i < scene->sphere_count; i++) {
-            const rt_sphere *other = &scene->spheres[i];
-            double d = vec3_norm(vec3_sub(other->center, ls->center));
-            double R = ls->radius, r = other->radius;
-            bool cuts = d < R + r && d > fabs(R - r);
-            bool contains = d + R <= r;
-            if (i == sphere || (!cuts && !contains))
-                continue; /* a sphere outside the light, or inside it, changes nothing */
-            if (pass == 1) {
-                light_constraint *c = &light->constraints[count];
-                c->center = other->center;
-                c->radius2 = r * r;
-                if (contains) {
-                    c->inside_center = ls->center;
-                    c->inside_radius = R;
-                    c->outside_center = ls->center;
-                    c->outside_radius = 0.0;
-                } else {
-                    /* The circle where the surfaces meet lies at x along u from
-                     * C: x = (d² + R² − r²)/(2d), with d² − r² = (d − r)(d + r)
-                     * to keep the digits when both are huge (smallpt: 1e5). */
-                    rt_vec3 u = vec3_scale(vec3_sub(other->center, ls->center), 1.0 / d);
-                    double x = ((d - r) * (d + r) + R * R) / (2.0 * d);
-                    cap_bound(light, u, x, &c->inside_center, &c->inside_radius);
-                    cap_bound(light, vec3_neg(u), -x, &c->outside_center, &c->outside_radius);
-                }
-            }
-            count++;
-        }
-        if (pass == 0) {
-            light->constraints = calloc((size_t)count + 1, sizeof *light->constraints);
-            if (!light->constraints)
-                return RT_ERR_NOMEM;
-        }
-        light->constraint_count = count;
+    double d = vec3_norm(vec3_sub(other->center, light->center));
+    double R = light->radius, r = other->radius;
+    bool cuts = d < R + r && d > fabs(R - r);
+    bool contains = d + R <= r;
+    if (index == light->sphere || (!cuts && !contains))
+        return false;
+    c->sphere = index;
+    c->center = other->center;
+    c->radius2 = r * r;
+    if (contains) {
+        c->inside_center = light->center;
+        c->inside_radius = R;
+        c->outside_center = light->center;
+        c->outside_radius = 0.0;
+    } else {
+        /* The circle where the surfaces meet lies at x along u from C:
+         * x = (d² + R² − r²)/(2d), with d² − r² = (d − r)(d + r) to keep
+         * the digits when both are huge (smallpt: 1e5). */
+        rt_vec3 u = vec3_scale(vec3_sub(other->center, light->center), 1.0 / d);
+        double x = ((d - r) * (d + r) + R * R) / (2.0 * d);
+        cap_bound(light, u, x, &c->inside_center, &c->inside_radius);
+        cap_bound(light, vec3_neg(u), -x, &c->outside_center, &c->outside_radius);
     }
+    return true;
+}
+
+/* The float box that contains the sphere: rounded outward, so a sphere
+ * that meets the light has a box that meets the light's. */
+static bvh_box sphere_box(const rt_sphere *s)
+{
+    const double c[3] = {s->center.x, s->center.y, s->center.z};
+    bvh_box b;
+    for (int a = 0; a < 3; a++) {
+        b.lo[a] = nextafterf((float)(c[a] - s->radius), -INFINITY);
+        b.hi[a] = nextafterf((float)(c[a] + s->radius), INFINITY);
+    }
+    return b;
+}
+
+/* One light's search through the BVH: the smallest indices of the spheres
+ * that put a constraint on it, at most LIGHT_MAX_CONSTRAINTS, ascending. */
+typedef struct search {
+    const rt_scene *scene;
+    const area_light *light;
+    int kept[LIGHT_MAX_CONSTRAINTS];
+    int count;
+} search;
+
+/* A node whose box lies well inside the light holds only spheres inside
+ * it, which change nothing (constraint_of): skipped, so that a big light
+ * costs the spheres near its surface rather than every sphere it holds.
+ * The margin (1e-9 of R) keeps the rounding of constraint_of's distances
+ * from ever calling such a sphere a cut. */
+static bool inside_light(void *context, const float bounds[2][3])
+{
+    const search *f = context;
+    const double center[3] = {f->light->center.x, f->light->center.y, f->light->center.z};
+    double far2 = 0.0;
+    for (int a = 0; a < 3; a++) {
+        double far = fmax(fabs(bounds[0][a] - center[a]), fabs(bounds[1][a] - center[a]));
+        far2 += far * far;
+    }
+    double inner = f->light->radius * (1.0 - 1e-9);
+    return far2 < inner * inner;
+}
+
+/* Keeps sphere i if it constrains the light and is among the smallest
+ * indices so far (an insertion into the short sorted list). */
+static bool consider(void *context, uint32_t i)
+{
+    search *f = context;
+    light_constraint c;
+    if (!constraint_of(f->light, &f->scene->spheres[i], (int)i, &c))
+        return true;
+    if (f->count == LIGHT_MAX_CONSTRAINTS && (int)i > f->kept[f->count - 1])
+        return true;
+    int at = f->count < LIGHT_MAX_CONSTRAINTS ? f->count++ : f->count - 1;
+    for (; at > 0 && f->kept[at - 1] > (int)i; at--)
+        f->kept[at] = f->kept[at - 1];
+    f->kept[at] = (int)i;
+    return true;
+}
+
+/* One light's constraints, from the spheres whose boxes meet its box,
+ * in index order: the order a scan of every sphere gives, which
+ * light_target's ties and the caustic caps depend on. */
+static rt_status light_constraints(area_light *light, const rt_scene *scene, const bvh *tree)
+{
+    search found = {scene, light, {0}, 0};
+    bvh_box box = sphere_box(&scene->spheres[light->sphere]);
+    bvh_each_overlap(tree, &box, consider, inside_light, &found);
+    light->constraints = calloc((size_t)found.count + 1, sizeof *light->constraints);
+    if (!light->constraints)
+        return RT_ERR_NOMEM;
+    for (int k = 0; k < found.count; k++)
+        constraint_of(light, &scene->spheres[found.kept[k]], found.kept[k], &light->constraints[k]);
+    light->constraint_count = found.count;
     return RT_OK;
+}
+
+rt_status area_lights_init(area_light *lights, int *count, int *light_of_sphere,
+                           const rt_scene *scene)
+{
+    *count = 0;
+    bvh tree = {0};
+    rt_status status = RT_OK;
+    int emitters = 0;
+    for (int i = 0; i < scene->sphere_count; i++)
+        emitters += !vec3_is_zero(scene->materials[scene->spheres[i].material].emission);
+    if (emitters > 0) {
+        bvh_box *boxes = malloc(sizeof *boxes * (size_t)scene->sphere_count);
+        if (!boxes)
+            return RT_ERR_NOMEM;
+        for (int i = 0; i < scene->sphere_count; i++)
+            boxes[i] = sphere_box(&scene->spheres[i]);
+        status = bvh_build(&tree, boxes, (uint32_t)scene->sphere_count, 1);
+        free(boxes);
+    }
+    for (int i = 0; status == RT_OK && i < scene->sphere_count; i++) {
+        const rt_sphere *s = &scene->spheres[i];
+        rt_vec3 emission = scene->materials[s->material].emission;
+        light_of_sphere[i] = -1;
+        if (vec3_is_zero(emission))
+            continue;
+        light_of_sphere[i] = *count;
+        area_light *light = &lights[(*count)++];
+        *light = (area_light){.sphere = i, .center = s->center, .radius = s->radius,
+                              .radiance = emission};
+        status = light_constraints(light, scene, &tree);
+    }
+    bvh_free(&tree);
+    return status;
 }
 
 void area_light_free(area_light *light)

@@ -1,6 +1,8 @@
 /* scene_load_objects.c — the "objects" of a scene file: spheres, planes,
  * triangles and meshes (read through mesh_load.c), with their transforms,
- * each checked where it is read. */
+ * each checked where it is read. It needs of the rest of the loader only
+ * the loader's state (the scene, the file name, the sorted material
+ * names): scene_load.c calls into this file, never the other way. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -14,7 +16,8 @@ rt_status add_sphere(loader *ld, const char *path, rt_vec3 center, double radius
 {
     rt_sphere s = {center, radius, material};
     if (rt_scene_add_sphere(ld->scene, &s) < 0)
-        return json_fail(ld, RT_ERR_NOMEM, path, "more than %d objects", RT_MAX_OBJECTS);
+        return json_fail(ld, RT_ERR_NOMEM, path, "more than %d spheres (sphere lights count as spheres)",
+                         RT_MAX_OBJECTS);
     return RT_OK;
 }
 
@@ -28,6 +31,48 @@ void scene_relative(const loader *ld, const char *file, char *out, size_t size)
         text_format(out, size, "%.*s/%s", (int)(slash - ld->name), ld->name, file);
 }
 
+/* Materials by name: a binary search in the table load_materials sorted. */
+static int find_material(const loader *ld, const char *name)
+{
+    int lo = 0, hi = ld->material_names - 1;
+    while (lo <= hi) {
+        int mid = lo + (hi - lo) / 2;
+        int order = strcmp(ld->materials_by_name[mid].name, name);
+        if (order == 0)
+            return ld->materials_by_name[mid].index;
+        if (order < 0)
+            lo = mid + 1;
+        else
+            hi = mid - 1;
+    }
+    return -1;
+}
+
+static rt_status material_reference(loader *ld, const cJSON *object, const char *path, int *out)
+{
+    const cJSON *item = cJSON_GetObjectItemCaseSensitive(object, "material");
+    char where[PATH_SIZE];
+    json_child_path(where, path, "material");
+    if (!item)
+        return json_fail(ld, RT_ERR_INVALID, where, "missing (required)");
+    if (!cJSON_IsString(item))
+        return json_fail(ld, RT_ERR_INVALID, where, "expected a material name, got %s",
+                         json_type_name(item));
+    int index = find_material(ld, item->valuestring);
+    if (index < 0) {
+        char names[200] = "";
+        for (int i = 0; i < ld->scene->material_count && i < 12; i++) {
+            size_t used = strlen(names);
+            text_format(names + used, sizeof names - used, "%s%s", i ? ", " : "",
+                        ld->scene->materials[i].name);
+        }
+        return json_fail(ld, RT_ERR_INVALID, where, "unknown material \"%.40s\" (defined: %s)",
+                         item->valuestring, ld->scene->material_count ? names : "none");
+    }
+    *out = index;
+    return RT_OK;
+}
+
 static rt_status load_sphere_object(loader *ld, const cJSON *item, const char *path)
 {
     static const char *const keys[] = {"type", "center", "radius", "material", "comment", NULL};
@@ -37,8 +82,8 @@ static rt_status load_sphere_object(loader *ld, const cJSON *item, const char *p
     rt_vec3 center = {0, 0, 0};
     double radius = 1.0;
     int material = 0;
-    CHECK(json_read_vec3(ld, item, path, "center", ANY, &center));
-    CHECK(json_read_number(ld, item, path, "radius", POSITIVE, &radius));
+    CHECK(json_read_vec3(ld, item, path, "center", COORDINATE, &center));
+    CHECK(json_read_number(ld, item, path, "radius", RADIUS, &radius));
     CHECK(material_reference(ld, item, path, &material));
     return add_sphere(ld, path, center, radius, material);
 }
@@ -51,8 +96,8 @@ static rt_status load_plane(loader *ld, const cJSON *item, const char *path)
     CHECK(json_require(ld, item, path, "point"));
     CHECK(json_require(ld, item, path, "normal"));
     rt_plane plane = {{0, 0, 0}, {0, 1, 0}, 1.0, 0};
-    CHECK(json_read_vec3(ld, item, path, "point", ANY, &plane.point));
-    CHECK(json_read_vec3(ld, item, path, "normal", ANY, &plane.normal));
+    CHECK(json_read_vec3(ld, item, path, "point", COORDINATE, &plane.point));
+    CHECK(json_read_vec3(ld, item, path, "normal", COORDINATE, &plane.normal));
     CHECK(json_read_number(ld, item, path, "uv_scale", POSITIVE, &plane.uv_scale));
     if (!(vec3_norm(plane.normal) > 0.0) || !isfinite(vec3_norm(plane.normal))) {
         char where[PATH_SIZE];
@@ -67,7 +112,7 @@ static rt_status load_plane(loader *ld, const cJSON *item, const char *path)
 
 static rt_status one_vertex(loader *ld, const cJSON *item, const char *path, void *out)
 {
-    return json_vec3_value(ld, item, path, ANY, out);
+    return json_vec3_value(ld, item, path, COORDINATE, out);
 }
 
 static rt_status one_uv(loader *ld, const cJSON *item, const char *path, void *out)
@@ -111,7 +156,7 @@ static rt_status load_transform(loader *ld, const cJSON *parent, const char *par
     CHECK(json_check_keys(ld, item, path, keys));
     CHECK(json_read_colour(ld, item, path, "scale", ANY, &o->scale));
     CHECK(json_read_vec3(ld, item, path, "rotate", ANY, &o->rotate_degrees));
-    CHECK(json_read_vec3(ld, item, path, "translate", ANY, &o->translate));
+    CHECK(json_read_vec3(ld, item, path, "translate", COORDINATE, &o->translate));
     if (o->scale.x == 0.0 || o->scale.y == 0.0 || o->scale.z == 0.0) {
         char where[PATH_SIZE];
         json_child_path(where, path, "scale");

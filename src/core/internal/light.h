@@ -3,6 +3,7 @@
 #ifndef RT_LIGHT_H
 #define RT_LIGHT_H
 
+#include <float.h>
 #include <stdbool.h>
 
 #include "ray.h"
@@ -14,11 +15,23 @@
  * light directly. Each part is bounded by a sphere (centre, radius); radius
  * 0 means "nothing of the light is on that side". */
 typedef struct light_constraint {
+    int sphere;     /* S's index in rt_scene.spheres */
     rt_vec3 center; /* of S */
     double radius2; /* of S */
     rt_vec3 inside_center, outside_center;
     double inside_radius, outside_radius;
 } light_constraint;
+
+/* A light keeps the first LIGHT_MAX_CONSTRAINTS spheres (in index order)
+ * that cut or contain it. Any subset is still a bound of the reachable part
+ * (the part reachable from p lies in every constraint's part on p's side),
+ * so sampling stays unbiased; more cuts would only tighten the bound, at a
+ * cost of memory and of time per sample that grows with their number (ten
+ * thousand coincident lights cut one another 10^8 times). The caustic
+ * paths' caps (caustic.c) use the same ones: a light path that starts
+ * inside a sphere left out is stopped by it and dropped, as for the cuts
+ * beyond CAUSTIC_MAX_CAPS. */
+#define LIGHT_MAX_CONSTRAINTS 64
 
 typedef struct area_light {
     int sphere; /* index in rt_scene.spheres */
@@ -29,8 +42,16 @@ typedef struct area_light {
     int constraint_count;
 } area_light;
 
-/* Finds the spheres of `scene` that cut or contain the light's sphere. */
-rt_status area_light_init(area_light *light, const rt_scene *scene, int sphere);
+/* One light per emissive sphere of `scene`, in sphere order, each with the
+ * first LIGHT_MAX_CONSTRAINTS spheres (in index order) that cut or contain
+ * it, found through a BVH over the spheres that skips subtrees lying inside
+ * the light: O((L + S) log S + the pairs whose boxes meet near a light's
+ * surface) rather than a scan of every sphere for every light. `lights` has
+ * room for every emissive sphere; light_of_sphere[i] is sphere i's light or
+ * -1. *count lights hold constraints to free (area_light_free), also on
+ * failure (RT_ERR_NOMEM). */
+rt_status area_lights_init(area_light *lights, int *count, int *light_of_sphere,
+                           const rt_scene *scene);
 void area_light_free(area_light *light);
 
 typedef struct light_sample {
@@ -41,7 +62,11 @@ typedef struct light_sample {
 } light_sample;
 
 /* Direction and the irradiance factor power/(4π d²) of a point light;
- * inline, as it is on the hot path of every lecture-1 pixel. */
+ * inline, as it is on the hot path of every lecture-1 pixel. The factor is
+ * capped at RT_MAX_RADIANCE per channel (the 1/d² of a light on a surface
+ * would make pixels infinite) and d² held above DBL_MIN (a light exactly at
+ * p gives a zero direction, so no light, rather than a NaN); neither
+ * changes a factor below the cap. */
 static inline light_sample point_light_sample(const rt_point_light *light, rt_vec3 p)
 {
     rt_vec3 to_light = vec3_sub(light->position, p);
@@ -50,11 +75,12 @@ static inline light_sample point_light_sample(const rt_point_light *light, rt_ve
      * is then a product: the pair is most of the latency of a lecture-1
      * shading point, and 1/d from 1/√d² would chain them. */
     double d = sqrt(d2);
-    double inv_d2 = 1.0 / d2;
+    double inv_d2 = 1.0 / max2(d2, DBL_MIN);
     light_sample s;
     s.direction = vec3_scale(to_light, d * inv_d2);
     s.distance = d;
-    s.radiance = vec3_scale(light->power, inv_d2 * (1.0 / (4.0 * M_PI)));
+    rt_vec3 e = vec3_scale(light->power, inv_d2 * (1.0 / (4.0 * M_PI)));
+    s.radiance = vec3(min2(e.x, RT_MAX_RADIANCE), min2(e.y, RT_MAX_RADIANCE), min2(e.z, RT_MAX_RADIANCE));
     s.pdf = 0.0;
     return s;
 }
