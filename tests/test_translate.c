@@ -328,8 +328,9 @@ Test(translate, path_traced_cornell_moved_by_1e6_converges_to_the_same_image)
     rt_scene_free(&scene);
 }
 
-/* Positions whose differences overflow, or a mesh origin that is not a
- * number, are refused with a message, never rendered as NaN. */
+/* Positions the render could not rebase (not finite, or so far apart that
+ * their differences overflow) are refused by validation, with a message,
+ * never rendered as NaN. */
 Test(translate, positions_that_cannot_be_rebased_are_refused)
 {
     rt_scene s;
@@ -340,10 +341,13 @@ Test(translate, positions_that_cannot_be_rebased_are_refused)
     rt_renderer *r = NULL;
     rt_error err;
     cr_expect_eq(rt_renderer_create(&s, 1, &r, &err), RT_ERR_INVALID);
-    cr_expect(strstr(err.message, "not a finite number") != NULL, "%s", err.message);
+    cr_expect(strstr(err.message, "mesh 0: origin must be finite, within") != NULL, "%s", err.message);
     s.meshes[0].origin = (rt_vec3){1e308, 0, 0};
-    rt_scene_add_sphere(&s, &(rt_sphere){{-1e308, 0, 0}, 1, 0});
     cr_expect_eq(rt_renderer_create(&s, 1, &r, &err), RT_ERR_INVALID);
-    cr_expect(strstr(err.message, "relative to the render's origin") != NULL, "%s", err.message);
+    cr_expect(strstr(err.message, "mesh 0: origin must be finite, within") != NULL, "%s", err.message);
+    s.meshes[0].origin = (rt_vec3){RT_MAX_COORDINATE, 0, 0};
+    rt_scene_add_sphere(&s, &(rt_sphere){{-RT_MAX_COORDINATE, 0, 0}, 1, 0});
+    cr_expect_eq(rt_renderer_create(&s, 1, &r, &err), RT_OK, "%s", err.message);
+    rt_renderer_free(r);
     rt_scene_free(&s);
 }

@@ -32,17 +32,8 @@ rt_status render_context_init(render_context *ctx, const rt_scene *scene, int th
         return status;
     /* The objects did not move under `reuse`: its origin keeps its BVH valid. */
     rt_vec3 origin = reuse ? reuse->origin : scene_rebase_origin(scene);
-    bool finite = true;
-    ctx->rebased = scene_rebased(scene, origin, &finite);
-    if (!ctx->rebased || !finite) {
-        scene_rebased_free(ctx->rebased);
-        ctx->rebased = NULL;
-        if (!finite) {
-            text_format(err->message, RT_ERROR_SIZE,
-                        "scene: a position relative to the render's origin is not a finite "
-                        "number (a mesh origin that is not, or coordinates near ±1e308)");
-            return RT_ERR_INVALID;
-        }
+    ctx->rebased = scene_rebased(scene, origin);
+    if (!ctx->rebased) {
         text_format(err->message, RT_ERROR_SIZE, "scene: out of memory preparing the render");
         return RT_ERR_NOMEM;
     }

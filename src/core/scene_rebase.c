@@ -17,8 +17,6 @@
 
 static rt_vec3 rebased(rt_vec3 p, rt_vec3 origin) { return vec3_sub(p, origin); }
 
-static bool vec3_finite(rt_vec3 v) { return isfinite(v.x) && isfinite(v.y) && isfinite(v.z); }
-
 static void *copy_array(const void *items, int count, size_t size)
 {
     void *copy = malloc(size * ((size_t)count + 1));
@@ -39,7 +37,7 @@ void scene_rebased_free(rt_scene *local)
     free(local);
 }
 
-rt_scene *scene_rebased(const rt_scene *scene, rt_vec3 origin, bool *finite)
+rt_scene *scene_rebased(const rt_scene *scene, rt_vec3 origin)
 {
     rt_scene *local = malloc(sizeof *local);
     if (!local)
@@ -56,33 +54,20 @@ rt_scene *scene_rebased(const rt_scene *scene, rt_vec3 origin, bool *finite)
         scene_rebased_free(local);
         return NULL;
     }
-    bool ok = true;
     rt_camera *camera = &local->camera;
     camera->position = rebased(camera->position, origin);
     camera->look_at = rebased(camera->look_at, origin);
-    ok = ok && vec3_finite(camera->position) && vec3_finite(camera->look_at);
-    for (int i = 0; i < local->sphere_count; i++) {
+    for (int i = 0; i < local->sphere_count; i++)
         local->spheres[i].center = rebased(local->spheres[i].center, origin);
-        ok = ok && vec3_finite(local->spheres[i].center);
-    }
-    for (int i = 0; i < local->point_light_count; i++) {
+    for (int i = 0; i < local->point_light_count; i++)
         local->point_lights[i].position = rebased(local->point_lights[i].position, origin);
-        ok = ok && vec3_finite(local->point_lights[i].position);
-    }
-    for (int i = 0; i < local->plane_count; i++) {
+    for (int i = 0; i < local->plane_count; i++)
         local->planes[i].point = rebased(local->planes[i].point, origin);
-        ok = ok && vec3_finite(local->planes[i].point);
-    }
     for (int i = 0; i < local->triangle_count; i++)
-        for (int k = 0; k < 3; k++) {
+        for (int k = 0; k < 3; k++)
             local->triangles[i].vertex[k] = rebased(local->triangles[i].vertex[k], origin);
-            ok = ok && vec3_finite(local->triangles[i].vertex[k]);
-        }
-    for (int i = 0; i < local->mesh_count; i++) {
+    for (int i = 0; i < local->mesh_count; i++)
         local->meshes[i].origin = rebased(local->meshes[i].origin, origin);
-        ok = ok && vec3_finite(local->meshes[i].origin);
-    }
-    *finite = ok;
     return local;
 }
 

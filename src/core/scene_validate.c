@@ -72,17 +72,18 @@ static rt_status validate_surfaces(const rt_scene *scene, const char *name, rt_e
     for (int i = 0; i < scene->plane_count; i++) {
         const rt_plane *p = &scene->planes[i];
         double n = vec3_norm(p->normal);
-        if (!vec3_is_finite(p->point) || !(n > 0.0) || !isfinite(n) || !(p->uv_scale > 0.0) ||
+        if (!within_coordinates(p->point) || !(n > 0.0) || !isfinite(n) || !(p->uv_scale > 0.0) ||
             !isfinite(p->uv_scale))
-            return rt_error_format(err, "%s: plane %d: needs a finite point, a non-zero normal and uv_scale > 0", name, i);
+            return rt_error_format(err, "%s: plane %d: needs a point within ±%g, a non-zero normal and uv_scale > 0", name, i, RT_MAX_COORDINATE);
         if (!material_ok(scene, p->material))
             return rt_error_format(err, "%s: plane %d: material index %d out of range", name, i, p->material);
     }
     for (int i = 0; i < scene->triangle_count; i++) {
         const rt_triangle *t = &scene->triangles[i];
         for (int k = 0; k < 3; k++)
-            if (!vec3_is_finite(t->vertex[k]) || !isfinite(t->uv[k].u) || !isfinite(t->uv[k].v))
-                return rt_error_format(err, "%s: triangle %d: vertex %d is not finite", name, i, k);
+            if (!within_coordinates(t->vertex[k]) || !isfinite(t->uv[k].u) || !isfinite(t->uv[k].v))
+                return rt_error_format(err, "%s: triangle %d: vertex %d is not finite within ±%g", name,
+                                       i, k, RT_MAX_COORDINATE);
         if (!material_ok(scene, t->material))
             return rt_error_format(err, "%s: triangle %d: material index %d out of range", name, i, t->material);
     }
@@ -91,6 +92,9 @@ static rt_status validate_surfaces(const rt_scene *scene, const char *name, rt_e
         if (!material_ok(scene, m->material) || m->triangle_count < 0 || m->vertex_count < 0 ||
             (m->triangle_count > 0 && (!m->positions || !m->indices)))
             return rt_error_format(err, "%s: mesh %d: a material index or an array is missing", name, i);
+        if (!within_coordinates(m->origin))
+            return rt_error_format(err, "%s: mesh %d: origin must be finite, within ±%g", name, i,
+                                   RT_MAX_COORDINATE);
     }
     for (int i = 0; i < scene->texture_count; i++) {
         const rt_texture *t = &scene->textures[i];

@@ -19,8 +19,9 @@ rt_vec3 scene_rebase_origin(const rt_scene *scene);
 /* A shallow copy of `scene` whose positions (camera, spheres, point
  * lights, planes, triangles, mesh origins) are relative to `origin`;
  * materials, textures and the mesh arrays stay the scene's. NULL when out
- * of memory; *finite is false when a rebased coordinate is not finite. */
-rt_scene *scene_rebased(const rt_scene *scene, rt_vec3 origin, bool *finite);
+ * of memory. A validated scene's positions lie within ±RT_MAX_COORDINATE,
+ * so every difference is finite. */
+rt_scene *scene_rebased(const rt_scene *scene, rt_vec3 origin);
 void scene_rebased_free(rt_scene *rebased);
 
 #endif
