@@ -15,6 +15,8 @@
 
 typedef struct exr_sink {
     int fd;
+    bool (*cancelled)(void *context); /* asked before each write; NULL: never */
+    void *context;
     char *why;
     size_t why_size;
     bool failed; /* keeps the first (most telling) message */
@@ -26,6 +28,10 @@ static int64_t sink_write(exr_const_context_t context, void *user_data, const vo
     exr_sink *sink = user_data;
     const uint8_t *bytes = buffer;
     uint64_t done = 0;
+    if (sink->cancelled && sink->cancelled(sink->context)) {
+        error_cb(context, EXR_ERR_WRITE_IO, "cancelled");
+        return -1;
+    }
     while (done < size) {
         ssize_t n = pwrite(sink->fd, bytes + done, size - done, (off_t)(offset + done));
         if (n < 0 && errno == EINTR)
@@ -97,9 +103,12 @@ static exr_result_t write_chunks(exr_context_t context, int part, const float *r
     return rv;
 }
 
-bool image_write_exr(int fd, const float *rgb, int width, int height, char *why, size_t why_size)
+bool image_write_exr(int fd, const float *rgb, int width, int height,
+                     bool (*cancelled)(void *context), void *cancel_context, char *why,
+                     size_t why_size)
 {
-    exr_sink sink = {.fd = fd, .why = why, .why_size = why_size};
+    exr_sink sink = {.fd = fd, .cancelled = cancelled, .context = cancel_context, .why = why,
+                     .why_size = why_size};
     exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
     init.user_data = &sink;
     init.write_fn = sink_write;

@@ -416,6 +416,27 @@ rt_status rt_image_write(const char *path, rt_image_format format, const float *
 rt_status rt_image_write_new(const char *path, rt_image_format format, const float *rgb,
                              int width, int height, float exposure, rt_error *err);
 
+/* Asked between pieces of a file being written (rows, chunks): true stops
+ * the write. Called on the writing thread. */
+typedef bool (*rt_write_cancelled_fn)(void *context);
+
+/* rt_image_write that stops once cancelled(context) says true: then it
+ * returns RT_ERR_CANCELLED, the temporary removed, `path` untouched. */
+rt_status rt_image_write_cancellable(const char *path, rt_image_format format, const float *rgb,
+                                     int width, int height, float exposure,
+                                     rt_write_cancelled_fn cancelled, void *context,
+                                     rt_error *err);
+
+/* Whether an output can be created at `path` (a temporary is made there
+ * and removed): RT_OK, or RT_ERR_IO with the cause. For front ends that
+ * check before hours of rendering. */
+rt_status rt_image_output_check(const char *path, rt_error *err);
+
+/* The temporaries: "<name, shortened to fit NAME_MAX>.rt-tmp-<host>-<pid>-<random>",
+ * mode 0666 & ~umask like any tool's output. One left by a writer that was
+ * killed (SIGKILL) is removed by the next write into its directory from the
+ * same host once that process is gone. */
+
 /* ---------------------------------------------------------------- values */
 
 /* Parsers of command-line values shared by the front ends; each accepts the

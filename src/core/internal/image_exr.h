@@ -7,9 +7,11 @@
 #include <stddef.h>
 
 /* Writes width×height×3 linear floats (row 0 at the top) to the open file
- * descriptor `fd`, from offset 0, as a float RGB scanline EXR. On failure
- * returns false with the library's reason in `why`. */
-bool image_write_exr(int fd, const float *rgb, int width, int height, char *why,
+ * descriptor `fd`, from offset 0, as a float RGB scanline EXR, asking
+ * cancelled(context) (if not NULL) before each chunk and stopping when it
+ * says true. On failure returns false with the library's reason in `why`. */
+bool image_write_exr(int fd, const float *rgb, int width, int height,
+                     bool (*cancelled)(void *context), void *context, char *why,
                      size_t why_size);
 
 #endif
