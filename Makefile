@@ -35,6 +35,7 @@ TEST_LIBS := -lcriterion
 
 CORE_SRC    := $(wildcard src/core/*.c)
 CLI_SRC     := $(wildcard src/cli/*.c)
+FRONTEND_SRC := $(wildcard src/frontend/*.c)
 VIEWER_ALL  := $(wildcard src/viewer/*.c)
 VIEWER_GL   := $(filter src/viewer/gl_%.c,$(VIEWER_ALL))
 VIEWER_MAIN := $(filter src/viewer/main.c,$(VIEWER_ALL))
@@ -46,8 +47,8 @@ DISPLAY_TEST_SRC := $(wildcard tests/display/test_*.c)
 obj = $(patsubst %.c,$(BUILD)/obj/%.o,$(1))
 
 CORE_OBJ   := $(call obj,$(CORE_SRC)) $(BUILD)/obj/gen/default_scene.o
-CLI_OBJ    := $(call obj,$(CLI_SRC))
-VIEWER_PURE_OBJ := $(call obj,$(VIEWER_PURE))
+CLI_OBJ    := $(call obj,$(CLI_SRC)) $(call obj,$(FRONTEND_SRC))
+VIEWER_PURE_OBJ := $(call obj,$(VIEWER_PURE)) $(call obj,$(FRONTEND_SRC))
 VIEWER_GL_OBJ   := $(call obj,$(VIEWER_GL)) $(if $(SHADERS),$(BUILD)/obj/gen/shaders.o)
 TEST_OBJ   := $(call obj,$(TEST_SRC))
 
@@ -146,7 +147,7 @@ MPI_LIBS   := $(if $(HAVE_MPI),$(shell mpicc -showme:link 2>/dev/null))
 
 $(MPI_OBJ): CPPFLAGS += $(MPI_CFLAGS)
 
-$(BUILD)/rt-mpi: $(MPI_OBJ) $(BUILD)/librt.a
+$(BUILD)/rt-mpi: $(MPI_OBJ) $(call obj,$(FRONTEND_SRC)) $(BUILD)/librt.a
 	$(CC) $(LDFLAGS) $^ $(MPI_LIBS) $(CORE_LIBS) -o $@
 
 # mpirun with 1, 2 and 4 ranks on this machine (tests/mpi/run.sh).

@@ -2,8 +2,9 @@
  * render in passes (to a sample count, a time budget or a target error) with
  * progress on a terminal, and write the image atomically. */
 #include <errno.h>
-#include <getopt.h>
 #include <math.h>
+#include <pthread.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,6 +12,9 @@
 #include <unistd.h>
 
 #include "../core/rt.h"
+#include "../frontend/files.h"
+#include "../frontend/interrupt.h"
+#include "../frontend/options.h"
 #include "cli.h"
 
 typedef struct render_options {
@@ -26,142 +30,83 @@ typedef struct render_options {
     int stats, quiet;
 } render_options;
 
+static const option_use render_table[] = {
+    {&option_output, "output image; the extension picks the format:\n"
+                     ".png (8-bit sRGB, clamped), .hdr (Radiance RGBE),\n"
+                     ".pfm, .exr (linear float, exact)    [out.png]"},
+    {&option_width, NULL},
+    {&option_height, NULL},
+    {&option_spp, "samples per pixel, {range} (a deterministic scene\n"
+                  "needs 1 and takes 1 whatever is asked)"},
+    {&option_threads, "worker threads, {range} [all cores]; the image is\n"
+                      "the same for any count"},
+    {&option_seed, NULL},
+    {&option_time, NULL},
+    {&option_target_error, NULL},
+    {&option_sampler, NULL},
+    {&option_light_sampling, NULL},
+    {&option_exposure, "multiply radiance by X before the PNG curve [1]"},
+    {&option_stats, "print rays per pixel, time and Mrays/s"},
+    {&option_quiet, NULL},
+    {&option_help, NULL},
+};
+#define RENDER_OPTION_COUNT (sizeof render_table / sizeof *render_table)
+
 static void render_usage(FILE *out)
 {
     fputs("usage: rt render [SCENE.json] [options]\n"
           "\n"
           "Renders SCENE.json (or the built-in lecture-1 scene) to an image.\n"
-          "\n"
-          "  -o, --output FILE       output image; the extension picks the format:\n"
-          "                          .png (8-bit sRGB, clamped), .hdr (Radiance RGBE),\n"
-          "                          .pfm, .exr (linear float, exact)    [out.png]\n"
-          "      --width N           image width in pixels (overrides the scene)\n"
-          "      --height N          image height in pixels (overrides the scene)\n"
-          "      --spp N             samples per pixel (a deterministic scene needs 1\n"
-          "                          and takes 1 whatever is asked)\n"
-          "      --threads N         worker threads [all cores]; the image is the same\n"
-          "                          for any count\n"
-          "      --seed N            random seed (0..2147483647)\n"
-          "      --time T            stop after T (e.g. 10s, 2m, 1h) or --spp, first\n"
-          "      --target-error E    adaptive sampling: a pixel stops once its relative\n"
-          "                          standard error is below E (e.g. 0.01)\n"
-          "      --sampler S         sobol (Owen-scrambled, default) or independent\n"
-          "      --light-sampling B  on/off: next-event estimation in the path integrator\n"
-          "      --exposure X        multiply radiance by X before the PNG curve [1]\n"
-          "      --stats             print rays per pixel, time and Mrays/s\n"
-          "  -q, --quiet             no progress or notes on stderr\n"
-          "  -h, --help              this text\n"
-          "\n"
+          "\n",
+          out);
+    options_print_help(out, render_table, RENDER_OPTION_COUNT);
+    fputs("\n"
           "Progress (samples, elapsed, ETA) is shown on stderr when it is a terminal.\n"
+          "Ctrl-C (SIGINT) or SIGTERM ends the render after the tiles in flight and\n"
+          "writes the image rendered so far; a second one aborts, writing nothing.\n"
           "Exit status: 0 success, 1 failure while rendering or writing, 2 bad input\n"
-          "(the message names the file, the JSON path and what was expected).\n",
+          "(the message names the file, the JSON path and what was expected); after\n"
+          "SIGINT or SIGTERM rt ends by that signal (130 or 143 in the shell).\n",
           out);
 }
 
-static int bad_option(const char *option, const char *value, const char *expected)
+static void set_option(void *context, int id, const option_value *v)
 {
-    fprintf(stderr, "rt render: %s %s: expected %s\n", option, value, expected);
-    return EXIT_BAD_INPUT;
+    render_options *o = context;
+    switch (id) {
+    case OPTION_OUTPUT: o->output = v->text; break;
+    case OPTION_QUIET: o->quiet = 1; break;
+    case OPTION_STATS: o->stats = 1; break;
+    case OPTION_WIDTH: o->width = (int)v->integer; break;
+    case OPTION_HEIGHT: o->height = (int)v->integer; break;
+    case OPTION_SPP: o->spp = (int)v->integer; break;
+    case OPTION_THREADS: o->threads = (int)v->integer; break;
+    case OPTION_SEED: o->seed = v->integer; break;
+    case OPTION_TIME: o->time_budget = v->number; break;
+    case OPTION_TARGET_ERROR: o->target_error = v->number; break;
+    case OPTION_EXPOSURE: o->exposure = (float)v->number; break;
+    case OPTION_SAMPLER:
+        o->sampler = v->integer == 0 ? RT_SAMPLER_SOBOL : RT_SAMPLER_INDEPENDENT;
+        break;
+    case OPTION_LIGHT_SAMPLING: o->light_sampling = v->integer == 0; break;
+    default: break;
+    }
 }
-
-enum {
-    OPT_WIDTH = 256, OPT_HEIGHT, OPT_SPP, OPT_THREADS, OPT_SEED, OPT_TIME, OPT_TARGET,
-    OPT_SAMPLER, OPT_LIGHT, OPT_EXPOSURE, OPT_STATS
-};
 
 static int parse_options(int argc, char **argv, render_options *o)
 {
-    static const struct option longs[] = {
-        {"output", required_argument, NULL, 'o'},   {"width", required_argument, NULL, OPT_WIDTH},
-        {"height", required_argument, NULL, OPT_HEIGHT}, {"spp", required_argument, NULL, OPT_SPP},
-        {"threads", required_argument, NULL, OPT_THREADS}, {"seed", required_argument, NULL, OPT_SEED},
-        {"time", required_argument, NULL, OPT_TIME}, {"target-error", required_argument, NULL, OPT_TARGET},
-        {"sampler", required_argument, NULL, OPT_SAMPLER},
-        {"light-sampling", required_argument, NULL, OPT_LIGHT},
-        {"exposure", required_argument, NULL, OPT_EXPOSURE}, {"stats", no_argument, NULL, OPT_STATS},
-        {"quiet", no_argument, NULL, 'q'},          {"help", no_argument, NULL, 'h'},
-        {NULL, 0, NULL, 0}};
     *o = (render_options){.output = "out.png", .seed = -1, .target_error = -1.0, .exposure = 1.0f,
                           .sampler = -1, .light_sampling = -1};
-    optind = 1;
-    opterr = 0;
-    int c;
-    long v;
-    double d;
-    while ((c = getopt_long(argc, argv, ":o:qh", longs, NULL)) != -1) {
-        switch (c) {
-        case 'o': o->output = optarg; break;
-        case 'q': o->quiet = 1; break;
-        case 'h': render_usage(stdout); return -1;
-        case OPT_STATS: o->stats = 1; break;
-        case OPT_WIDTH:
-            if (!rt_parse_long(optarg, 1, RT_MAX_IMAGE_SIDE, &v))
-                return bad_option("--width", optarg, "an integer in [1, 16384]");
-            o->width = (int)v;
-            break;
-        case OPT_HEIGHT:
-            if (!rt_parse_long(optarg, 1, RT_MAX_IMAGE_SIDE, &v))
-                return bad_option("--height", optarg, "an integer in [1, 16384]");
-            o->height = (int)v;
-            break;
-        case OPT_SPP:
-            if (!rt_parse_long(optarg, 1, RT_MAX_SPP, &v))
-                return bad_option("--spp", optarg, "an integer in [1, 1048576]");
-            o->spp = (int)v;
-            break;
-        case OPT_THREADS:
-            if (!rt_parse_long(optarg, 1, RT_MAX_THREADS, &v))
-                return bad_option("--threads", optarg, "an integer in [1, 256]");
-            o->threads = (int)v;
-            break;
-        case OPT_SEED:
-            if (!rt_parse_long(optarg, 0, 2147483647L, &v))
-                return bad_option("--seed", optarg, "an integer in [0, 2147483647]");
-            o->seed = v;
-            break;
-        case OPT_TIME:
-            if (!rt_parse_duration(optarg, &o->time_budget))
-                return bad_option("--time", optarg, "a positive duration such as 10s, 2m or 1h");
-            break;
-        case OPT_TARGET:
-            if (!rt_parse_positive(optarg, &d))
-                return bad_option("--target-error", optarg, "a positive number such as 0.01");
-            o->target_error = d;
-            break;
-        case OPT_EXPOSURE:
-            if (!rt_parse_positive(optarg, &d))
-                return bad_option("--exposure", optarg, "a positive number");
-            o->exposure = (float)d;
-            break;
-        case OPT_SAMPLER:
-            if (strcmp(optarg, "sobol") == 0)
-                o->sampler = RT_SAMPLER_SOBOL;
-            else if (strcmp(optarg, "independent") == 0)
-                o->sampler = RT_SAMPLER_INDEPENDENT;
-            else
-                return bad_option("--sampler", optarg, "sobol or independent");
-            break;
-        case OPT_LIGHT:
-            if (strcmp(optarg, "on") == 0)
-                o->light_sampling = 1;
-            else if (strcmp(optarg, "off") == 0)
-                o->light_sampling = 0;
-            else
-                return bad_option("--light-sampling", optarg, "on or off");
-            break;
-        case ':':
-            fprintf(stderr, "rt render: %s needs a value\n", argv[optind - 1]);
-            return EXIT_BAD_INPUT;
-        default:
-            fprintf(stderr, "rt render: unknown option '%s' (try rt render --help)\n",
-                    argv[optind - 1]);
-            return EXIT_BAD_INPUT;
-        }
+    char why[RT_ERROR_SIZE];
+    int positional = 0;
+    int status = options_parse(argc, argv, render_table, RENDER_OPTION_COUNT, "rt render", set_option,
+                               o, &o->scene_path, 1, &positional, why, sizeof why);
+    if (status == OPTIONS_HELP_ASKED) {
+        render_usage(stdout);
+        return -1;
     }
-    if (optind < argc)
-        o->scene_path = argv[optind++];
-    if (optind < argc) {
-        fprintf(stderr, "rt render: one scene file at most, got '%s' too\n", argv[optind]);
+    if (status != OPTIONS_PARSED) {
+        fprintf(stderr, "rt render: %s\n", why);
         return EXIT_BAD_INPUT;
     }
     return 0;
@@ -184,15 +129,62 @@ static void show_progress(int done, int total, double elapsed, double budget, bo
             finished ? 0.0 : eta, finished ? "\n" : "");
 }
 
+/* What a signal may do while rt renders, shared with the watch thread. */
+typedef struct render_interrupt {
+    interrupt_watch watch;
+    pthread_mutex_t lock;     /* guards the three fields below */
+    rt_renderer *renderer;    /* set once a pass may be cancelled mid-way */
+    bool writing;             /* the output's temporary may exist */
+    bool quiet;
+} render_interrupt;
+
+/* On the watch thread. The first signal cancels the pass in flight (its
+ * finished tiles keep their samples, every pixel stays the mean of its own
+ * samples); the render loop then stops and the image is written. A second
+ * one ends the process at once, unless the image is being written: then
+ * the writer stops, removes its temporary, and rt ends by the signal. */
+static void on_interrupt(void *context, int count, int signal)
+{
+    render_interrupt *ri = context;
+    pthread_mutex_lock(&ri->lock);
+    if (count == 1) {
+        if (ri->renderer)
+            rt_renderer_cancel(ri->renderer);
+        if (!ri->quiet)
+            fprintf(stderr, "\nrt: %s: stopping after the tiles in flight, then writing the "
+                            "image (again to abort)\n",
+                    signal == SIGINT ? "SIGINT" : "SIGTERM");
+    } else if (!ri->writing) {
+        fprintf(stderr, "rt: %s again: aborted, nothing written\n",
+                signal == SIGINT ? "SIGINT" : "SIGTERM");
+        interrupt_die(signal); /* nothing on disk yet: nothing to remove */
+    }
+    pthread_mutex_unlock(&ri->lock);
+}
+
+static bool write_aborted(void *context)
+{
+    render_interrupt *ri = context;
+    return interrupt_count(&ri->watch) >= 2;
+}
+
+static bool interrupted(render_interrupt *ri)
+{
+    return interrupt_count(&ri->watch) > 0;
+}
+
 /* Renders in passes that double in size, so progress and the time budget are
- * checked often early and rarely later. */
+ * checked often early and rarely later. The first pass is never cut short
+ * (every pixel gets a sample), nor any pass whose light paths splat onto
+ * other pixels (a cut pass would leave their splats inconsistent with the
+ * pixels' counts); others stop mid-way on a signal. */
 static rt_status render_passes(rt_renderer *renderer, const rt_render_plan *plan,
-                               const render_options *o, bool progress)
+                               const render_options *o, bool progress, render_interrupt *ri)
 {
     double start = now_seconds();
     int done = 0, total = plan->samples_per_pixel;
     int pass = 1;
-    while (done < total && !rt_renderer_done(renderer)) {
+    while (done < total && !rt_renderer_done(renderer) && !interrupted(ri)) {
         int count = pass < total - done ? pass : total - done;
         if (o->time_budget > 0.0) {
             /* Keep the last pass from overshooting the budget by much. */
@@ -205,8 +197,15 @@ static rt_status render_passes(rt_renderer *renderer, const rt_render_plan *plan
                 count = (int)fmax(1.0, left / per_sample);
         }
         rt_status status = rt_renderer_render(renderer, count);
+        if (status == RT_ERR_CANCELLED)
+            break;
         if (status != RT_OK)
             return status;
+        if (done == 0 && !plan->caustic_splats) {
+            pthread_mutex_lock(&ri->lock);
+            ri->renderer = renderer;
+            pthread_mutex_unlock(&ri->lock);
+        }
         done += count;
         if (progress)
             show_progress(done, total, now_seconds() - start, o->time_budget, false);
@@ -214,6 +213,9 @@ static rt_status render_passes(rt_renderer *renderer, const rt_render_plan *plan
         if (pass < 64 && pass_seconds < 30.0)
             pass *= 2;
     }
+    pthread_mutex_lock(&ri->lock);
+    ri->renderer = NULL;
+    pthread_mutex_unlock(&ri->lock);
     if (progress)
         show_progress(done, total, now_seconds() - start, 0.0, true);
     return RT_OK;
@@ -238,6 +240,102 @@ static void print_stats(const rt_renderer *renderer, const rt_scene *scene)
                                     : "connected to the eye paths (no light tracing with a lens)");
 }
 
+/* Writes the image; after a signal, says what it holds. */
+static int write_output(rt_renderer *renderer, const rt_scene *scene, const rt_render_plan *plan,
+                        const render_options *o, rt_image_format format, render_interrupt *ri)
+{
+    float *rgb = malloc((size_t)scene->width * scene->height * 3 * sizeof *rgb);
+    if (!rgb) {
+        fprintf(stderr, "rt: out of memory for the output image\n");
+        return EXIT_FAILURE_RUN;
+    }
+    rt_renderer_copy_radiance(renderer, rgb);
+    pthread_mutex_lock(&ri->lock);
+    ri->writing = true;
+    pthread_mutex_unlock(&ri->lock);
+    rt_error err;
+    rt_status status = rt_image_write_cancellable(o->output, format, rgb, scene->width,
+                                                  scene->height, o->exposure, write_aborted, ri,
+                                                  &err);
+    free(rgb);
+    if (status != RT_OK) {
+        fprintf(stderr, "rt: %s\n", err.message);
+        return status == RT_ERR_CANCELLED ? EXIT_OK : EXIT_FAILURE_RUN; /* ends by the signal */
+    }
+    if (interrupted(ri)) {
+        rt_render_stats st;
+        rt_renderer_stats_get(renderer, &st);
+        fprintf(stderr, "rt: interrupted: %s holds the image rendered so far, %d",
+                o->output, st.spp_min);
+        if (st.spp_max != st.spp_min)
+            fprintf(stderr, " to %d", st.spp_max);
+        fprintf(stderr, " samples per pixel (of %d)\n", plan->samples_per_pixel);
+    }
+    return EXIT_OK;
+}
+
+static int load_scene(const render_options *o, rt_scene *scene)
+{
+    rt_error err;
+    rt_status status;
+    if (o->scene_path) {
+        status = rt_scene_load_file(scene, o->scene_path, &err);
+    } else {
+        const char *json = rt_default_scene_json();
+        status = rt_scene_load_string(scene, json, strlen(json), "(built-in lecture1.json)", &err);
+    }
+    if (status != RT_OK) {
+        fprintf(stderr, "rt: %s\n", err.message);
+        return EXIT_BAD_INPUT; /* a missing, unreadable or invalid scene */
+    }
+    return EXIT_OK;
+}
+
+/* Loads, renders and writes; the watch is running. */
+static int render_and_write(const render_options *o, rt_image_format format,
+                            render_interrupt *ri)
+{
+    rt_scene scene;
+    int code = load_scene(o, &scene);
+    if (code != EXIT_OK)
+        return code;
+    rt_scene_apply_overrides(&scene, &(rt_scene_overrides){o->width, o->height, o->spp, o->seed,
+                                                           o->time_budget, o->target_error,
+                                                           o->sampler, o->light_sampling});
+    rt_renderer *renderer = NULL;
+    rt_error err;
+    rt_status status = rt_renderer_create(&scene, o->threads, &renderer, &err);
+    if (status != RT_OK) {
+        fprintf(stderr, "rt: %s\n", err.message);
+        rt_scene_free(&scene);
+        return status == RT_ERR_NOMEM ? EXIT_FAILURE_RUN : EXIT_BAD_INPUT;
+    }
+    rt_render_plan plan;
+    rt_renderer_plan_get(renderer, &plan);
+    if (plan.deterministic && o->spp > 1 && !o->quiet)
+        fprintf(stderr,
+                "rt: note: this scene is deterministic (direct light from point lights, no "
+                "jitter): 1 sample per pixel is exact, so --spp %d is not needed\n",
+                o->spp);
+    bool progress = !o->quiet && isatty(STDERR_FILENO) && !plan.deterministic;
+    status = interrupted(ri) ? RT_OK : render_passes(renderer, &plan, o, progress, ri);
+    rt_render_stats st;
+    rt_renderer_stats_get(renderer, &st);
+    if (status != RT_OK) {
+        fprintf(stderr, "rt: render failed\n");
+        code = EXIT_FAILURE_RUN;
+    } else if (st.spp_min == 0) {
+        fprintf(stderr, "rt: interrupted before the first pass: nothing written\n");
+    } else {
+        code = write_output(renderer, &scene, &plan, o, format, ri);
+        if (o->stats)
+            print_stats(renderer, &scene);
+    }
+    rt_renderer_free(renderer);
+    rt_scene_free(&scene);
+    return code;
+}
+
 int cli_render(int argc, char **argv)
 {
     render_options o;
@@ -250,61 +348,24 @@ int cli_render(int argc, char **argv)
                 o.output);
         return EXIT_BAD_INPUT;
     }
-    rt_scene scene;
-    rt_error err;
-    rt_status status;
-    if (o.scene_path) {
-        status = rt_scene_load_file(&scene, o.scene_path, &err);
-    } else {
-        const char *json = rt_default_scene_json();
-        status = rt_scene_load_string(&scene, json, strlen(json), "(built-in lecture1.json)", &err);
+    /* Every input of the render: more (meshes, textures) go in this list. */
+    const char *inputs[] = {o.scene_path};
+    char why[RT_ERROR_SIZE];
+    if (!output_is_not_an_input(o.output, inputs, sizeof inputs / sizeof *inputs, why,
+                                sizeof why)) {
+        fprintf(stderr, "rt render: %s\n", why);
+        return EXIT_BAD_INPUT;
     }
-    if (status != RT_OK) {
-        fprintf(stderr, "rt: %s\n", err.message);
-        return EXIT_BAD_INPUT; /* a missing, unreadable or invalid scene */
-    }
-    rt_scene_apply_overrides(&scene, &(rt_scene_overrides){o.width, o.height, o.spp, o.seed,
-                                                           o.time_budget, o.target_error,
-                                                           o.sampler, o.light_sampling});
-    rt_renderer *renderer = NULL;
-    status = rt_renderer_create(&scene, o.threads, &renderer, &err);
-    if (status != RT_OK) {
-        fprintf(stderr, "rt: %s\n", err.message);
-        rt_scene_free(&scene);
-        return status == RT_ERR_NOMEM ? EXIT_FAILURE_RUN : EXIT_BAD_INPUT;
-    }
-    rt_render_plan plan;
-    rt_renderer_plan_get(renderer, &plan);
-    if (plan.deterministic && o.spp > 1 && !o.quiet)
-        fprintf(stderr,
-                "rt: note: this scene is deterministic (direct light from point lights, no "
-                "jitter): 1 sample per pixel is exact, so --spp %d is not needed\n",
-                o.spp);
-    bool progress = !o.quiet && isatty(STDERR_FILENO) && !plan.deterministic;
-    status = render_passes(renderer, &plan, &o, progress);
-    int code = EXIT_OK;
-    if (status != RT_OK) {
-        fprintf(stderr, "rt: render failed\n");
-        code = EXIT_FAILURE_RUN;
-    } else {
-        float *rgb = malloc((size_t)scene.width * scene.height * 3 * sizeof *rgb);
-        if (!rgb) {
-            fprintf(stderr, "rt: out of memory for the output image\n");
-            code = EXIT_FAILURE_RUN;
-        } else {
-            rt_renderer_copy_radiance(renderer, rgb);
-            status = rt_image_write(o.output, format, rgb, scene.width, scene.height, o.exposure,
-                                    &err);
-            if (status != RT_OK) {
-                fprintf(stderr, "rt: %s\n", err.message);
-                code = EXIT_FAILURE_RUN;
-            }
-            free(rgb);
-        }
-        if (o.stats)
-            print_stats(renderer, &scene);
-    }
-    rt_renderer_free(renderer);
-    rt_scene_free(&scene);
+    render_interrupt ri = {.quiet = o.quiet};
+    pthread_mutex_init(&ri.lock, NULL);
+    /* Before any other thread: the renderer's threads inherit the mask. */
+    bool watching = interrupt_watch_start(&ri.watch, on_interrupt, &ri);
+    int code = render_and_write(&o, format, &ri);
+    if (watching)
+        interrupt_watch_stop(&ri.watch);
+    int signal = interrupt_signal(&ri.watch);
+    pthread_mutex_destroy(&ri.lock);
+    if (signal)
+        interrupt_die(signal);
     return code;
 }
