@@ -174,17 +174,17 @@ static bool interrupted(render_interrupt *ri)
 }
 
 /* Renders in passes that double in size, so progress and the time budget are
- * checked often early and rarely later. The first pass is never cut short
- * (every pixel gets a sample), nor any pass whose light paths splat onto
+ * checked often early and rarely later. The first pass is always rendered
+ * whole, even after a signal (every pixel gets a sample), nor is any pass whose light paths splat onto
  * other pixels (a cut pass would leave their splats inconsistent with the
- * pixels' counts); others stop mid-way on a signal. */
+ * pixels' counts) cut short; others stop mid-way on a signal. */
 static rt_status render_passes(rt_renderer *renderer, const rt_render_plan *plan,
                                const render_options *o, bool progress, render_interrupt *ri)
 {
     double start = now_seconds();
     int done = 0, total = plan->samples_per_pixel;
     int pass = 1;
-    while (done < total && !rt_renderer_done(renderer) && !interrupted(ri)) {
+    while (done < total && !rt_renderer_done(renderer) && (done == 0 || !interrupted(ri))) {
         int count = pass < total - done ? pass : total - done;
         if (o->time_budget > 0.0) {
             /* Keep the last pass from overshooting the budget by much. */
@@ -318,7 +318,7 @@ static int render_and_write(const render_options *o, rt_image_format format,
                 "jitter): 1 sample per pixel is exact, so --spp %d is not needed\n",
                 o->spp);
     bool progress = !o->quiet && isatty(STDERR_FILENO) && !plan.deterministic;
-    status = interrupted(ri) ? RT_OK : render_passes(renderer, &plan, o, progress, ri);
+    status = render_passes(renderer, &plan, o, progress, ri);
     rt_render_stats st;
     rt_renderer_stats_get(renderer, &st);
     if (status != RT_OK) {

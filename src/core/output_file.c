@@ -34,7 +34,7 @@
 
 /* 32-bit FNV-1a of the host name: temporaries on a shared (network)
  * directory are judged only by the host whose process ids they carry. */
-static unsigned host_tag(void)
+unsigned output_file_host_tag(void)
 {
     char host[256] = "";
     gethostname(host, sizeof host - 1);
@@ -72,7 +72,7 @@ static void temporary_name(char *out, const char *name, long max, unsigned attem
 {
     char suffix[SUFFIX_MAX + 16], random[RANDOM_CHARS + 1];
     random_chars(random, attempt);
-    snprintf(suffix, sizeof suffix, "%s%08x-%ld-%s", TEMPORARY_TAG, host_tag(), (long)getpid(),
+    snprintf(suffix, sizeof suffix, "%s%08x-%ld-%s", TEMPORARY_TAG, output_file_host_tag(), (long)getpid(),
              random);
     size_t keep = strlen(name), room = (size_t)max - strlen(suffix);
     if (keep > room) {
@@ -121,7 +121,7 @@ int output_file_clean_stale(int dir_fd)
             close(list_fd);
         return 0; /* an unreadable directory: nothing we can judge */
     }
-    unsigned here = host_tag();
+    unsigned here = output_file_host_tag();
     long self = (long)getpid();
     int removed = 0;
     for (struct dirent *e; (e = readdir(dir));) {

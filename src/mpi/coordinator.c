@@ -6,8 +6,8 @@
  * Chunks are handed out in order and every chunk handed out is finished
  * before the reduction, so the image always holds chunks [0, n): the same
  * image as `--spp n·K`, whatever the budget cut. */
-#include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -34,6 +34,9 @@ typedef struct coordinator {
     int finished_count;
     double start, last_progress;
     bool progress;
+    mpi_interrupt *mi;
+    int interrupted; /* the first SIGINT or SIGTERM on any rank, 0: none */
+    int interrupted_rank;
 } coordinator;
 
 _Noreturn static void fail_with(coordinator *c, int from, const char *what)
@@ -48,22 +51,11 @@ _Noreturn static void fail_with(coordinator *c, int from, const char *what)
 /* The output must be creatable where it goes, checked before hours of work. */
 static bool output_writable(const char *path, char *why, size_t size)
 {
-    size_t length = strlen(path) + 16;
-    char *temporary = malloc(length);
-    if (!temporary)
-        return true; /* the write itself will say */
-    snprintf(temporary, length, "%s.tmp-XXXXXX", path);
-    int fd = mkstemp(temporary);
-    bool ok = fd >= 0;
-    if (ok) {
-        close(fd);
-        unlink(temporary);
-    } else {
-        text_printf(why, size, "%s: cannot create the output file there: %s", path,
-                    strerror(errno));
-    }
-    free(temporary);
-    return ok;
+    rt_error err;
+    if (rt_image_output_check(path, &err) == RT_OK)
+        return true;
+    text_copy(why, size, err.message);
+    return false;
 }
 
 static void on_setup_message(coordinator *c, int from, int tag, const message *m)
@@ -141,7 +133,7 @@ static int run_setup(coordinator *c)
  * time budget, the rank's chunks so far say it would finish in time. */
 static bool may_assign(const coordinator *c, int rank)
 {
-    if (c->next_chunk >= c->t->chunk_count)
+    if (c->next_chunk >= c->t->chunk_count || c->interrupted)
         return false;
     if (c->o->time_budget <= 0.0 || c->next_chunk == 0)
         return true;
@@ -197,6 +189,12 @@ static void on_render_message(void *context, int from, int tag, const message *m
         fail_with(c, from, m->text);
     case TAG_LEFT:
         c->l->watched[from] = false;
+        break;
+    case TAG_INTERRUPT:
+        if (!c->interrupted) {
+            c->interrupted = m->status;
+            c->interrupted_rank = from;
+        }
         break;
     default:
         break;
@@ -255,6 +253,8 @@ static void run_render(coordinator *c)
     c->start = c->last_progress = link_now();
     while (!c->stopped[0] || render_thread_pending(c->t) > 0 ||
            c->finished_count < l->size - 1) {
+        if (!c->interrupted && interrupt_count(&c->mi->watch) > 0)
+            c->interrupted = interrupt_signal(&c->mi->watch);
         feed_own_thread(c);
         int from, tag;
         message m;
@@ -275,6 +275,13 @@ static void run_render(coordinator *c)
 
 /* ---------------------------------------------------------------- output */
 
+/* A second signal on rank 0 while it writes stops the write. */
+static bool write_aborted(void *context)
+{
+    mpi_interrupt *mi = context;
+    return interrupt_count(&mi->watch) >= 2;
+}
+
 static int write_image(coordinator *c, int spp)
 {
     const render_thread *t = c->t;
@@ -289,12 +296,16 @@ static int write_image(coordinator *c, int spp)
     rt_image_format format;
     rt_image_format_from_path(c->o->output, &format);
     rt_error err;
-    rt_status status = rt_image_write(c->o->output, format, rgb, t->width, t->height,
-                                      c->o->exposure, &err);
+    pthread_mutex_lock(&c->mi->lock);
+    c->mi->writing = true;
+    pthread_mutex_unlock(&c->mi->lock);
+    rt_status status = rt_image_write_cancellable(c->o->output, format, rgb, t->width, t->height,
+                                                  c->o->exposure, write_aborted, c->mi, &err);
     free(rgb);
     if (status != RT_OK) {
         fprintf(stderr, "rt-mpi: %s\n", err.message);
-        return EXIT_FAILURE_RUN;
+        return status == RT_ERR_CANCELLED ? 128 + interrupt_signal(&c->mi->watch)
+                                          : EXIT_FAILURE_RUN;
     }
     return EXIT_OK;
 }
@@ -375,9 +386,26 @@ static void coordinator_free(coordinator *c)
     free(c->timings);
 }
 
-int coordinator_run(mpi_link *l, const mpi_options *o, render_thread *t)
+/* After a signal: what the image holds, or that there is none. */
+static int finish_interrupted(coordinator *c, int spp, int code)
 {
-    coordinator c = {.l = l, .o = o, .t = t};
+    char who[96];
+    const char *name = c->interrupted == SIGINT ? "SIGINT" : "SIGTERM";
+    link_name(c->l, c->interrupted_rank, who, sizeof who);
+    if (spp == 0)
+        fprintf(stderr, "rt-mpi: %s on %s before any chunk was rendered: nothing written\n",
+                name, who);
+    else if (code == EXIT_OK)
+        fprintf(stderr,
+                "rt-mpi: %s on %s: %s holds the image rendered so far, %d samples per pixel "
+                "(of %d)\n",
+                name, who, c->o->output, spp, c->t->total_spp);
+    return code == EXIT_OK || code > 128 ? 128 + c->interrupted : code;
+}
+
+int coordinator_run(mpi_link *l, const mpi_options *o, render_thread *t, mpi_interrupt *mi)
+{
+    coordinator c = {.l = l, .o = o, .t = t, .mi = mi};
     if (!coordinator_alloc(&c, l->size))
         link_abort(l, "rank 0: out of memory for the job's bookkeeping");
     c.reported[0] = true;
@@ -400,7 +428,9 @@ int coordinator_run(mpi_link *l, const mpi_options *o, render_thread *t)
         double reduce_seconds = link_now() - reduce_start;
         for (int r = 0; r < l->size; r++)
             l->watched[r] = false;
-        code = write_image(&c, spp);
+        code = spp > 0 ? write_image(&c, spp) : EXIT_OK;
+        if (c.interrupted)
+            code = finish_interrupted(&c, spp, code);
         if (o->stats)
             print_stats(&c, spp, render_seconds, reduce_seconds);
         else if (c.progress && o->time_budget > 0.0)

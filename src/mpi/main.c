@@ -1,7 +1,9 @@
 /* main.c — `rt-mpi`: MPI start-up and shut-down around one render job.
  * MPI errors return codes (MPI_ERRORS_RETURN) that link.c turns into one
  * clear message and an aborted job, never a hang or a bare crash. */
+#include <signal.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "rt_mpi.h"
 
@@ -22,6 +24,29 @@ static int ranks_on_this_node(void)
         MPI_Comm_free(&node);
     }
     return n;
+}
+
+static const char *signal_name(int signal)
+{
+    return signal == SIGINT ? "SIGINT" : "SIGTERM";
+}
+
+/* On the watch thread: the first signal is only counted (the coordinator
+ * and the workers poll the count); a second ends the rank at once, which
+ * ends the job, unless rank 0 is writing: then the write stops cleanly. */
+static void on_interrupt(void *context, int count, int signal)
+{
+    mpi_interrupt *mi = context;
+    if (count < 2)
+        return;
+    pthread_mutex_lock(&mi->lock);
+    bool writing = mi->writing;
+    pthread_mutex_unlock(&mi->lock);
+    if (!writing) {
+        fprintf(stderr, "rt-mpi: rank %d: %s again: aborted, nothing written\n", world_rank(),
+                signal_name(signal));
+        _exit(128 + signal);
+    }
 }
 
 static int render(int argc, char **argv)
@@ -53,7 +78,13 @@ static int render(int argc, char **argv)
     } else if (!render_thread_start(&t, &o, threads)) {
         link_abort(&l, "cannot start the render thread");
     }
-    int code = root ? coordinator_run(&l, &o, &t) : worker_run(&l, &t);
+    mpi_interrupt mi = {.writing = false};
+    pthread_mutex_init(&mi.lock, NULL);
+    bool watching = interrupt_watch_start(&mi.watch, on_interrupt, &mi);
+    int code = root ? coordinator_run(&l, &o, &t, &mi) : worker_run(&l, &t, &mi);
+    if (watching)
+        interrupt_watch_stop(&mi.watch);
+    pthread_mutex_destroy(&mi.lock);
     render_thread_finish(&t);
     link_drain(&l);
     link_free(&l);
@@ -62,6 +93,13 @@ static int render(int argc, char **argv)
 
 int main(int argc, char **argv)
 {
+    /* Blocked before MPI starts its own threads, so that SIGINT and SIGTERM
+     * reach only the watch thread (interrupt.h) render() starts. */
+    sigset_t interrupts;
+    sigemptyset(&interrupts);
+    sigaddset(&interrupts, SIGINT);
+    sigaddset(&interrupts, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &interrupts, NULL);
     int provided = 0;
     if (MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) {
         fprintf(stderr, "rt-mpi: MPI_Init_thread failed (is this run by mpirun?)\n");

@@ -28,6 +28,7 @@
 #include <mpi.h>
 
 #include "../core/rt.h"
+#include "../frontend/interrupt.h"
 
 /* Exit statuses, as rt's: 0 success, 1 failure while working, 2 bad input. */
 enum { EXIT_OK = 0, EXIT_FAILURE_RUN = 1, EXIT_BAD_INPUT = 2 };
@@ -146,7 +147,8 @@ enum message_tag {
     TAG_ASSIGN,        /* 0 → worker: chunk to render, or −1: no more */
     TAG_BYE,           /* worker → 0: all its chunks done, its timing */
     TAG_FAIL,          /* worker → 0: a failure while rendering */
-    TAG_LEFT           /* worker → 0: reduction done, stop watching me */
+    TAG_LEFT,          /* worker → 0: reduction done, stop watching me */
+    TAG_INTERRUPT      /* worker → 0: SIGINT or SIGTERM here (status): stop handing out */
 };
 
 typedef struct message {
@@ -217,9 +219,18 @@ __attribute__((format(printf, 3, 4)))
 #endif
 void text_printf(char *out, size_t size, const char *fmt, ...);
 
+/* SIGINT and SIGTERM on a rank (main.c): the first stops the job after the
+ * chunks in flight (the image they make is written), a second ends the
+ * rank at once, or, while rank 0 writes, stops the write. */
+typedef struct mpi_interrupt {
+    interrupt_watch watch;
+    pthread_mutex_t lock; /* guards writing */
+    bool writing;         /* rank 0's output temporary may exist */
+} mpi_interrupt;
+
 /* Rank 0 and the others; both return the rank's exit status. */
-int coordinator_run(mpi_link *l, const mpi_options *o, render_thread *t);
-int worker_run(mpi_link *l, render_thread *t);
+int coordinator_run(mpi_link *l, const mpi_options *o, render_thread *t, mpi_interrupt *mi);
+int worker_run(mpi_link *l, render_thread *t, mpi_interrupt *mi);
 
 /* Threads for this rank when --threads is not given: the CPUs it is bound
  * to, shared among the ranks of its node when it is not bound. */

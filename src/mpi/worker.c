@@ -51,10 +51,21 @@ _Noreturn static void report_failure(mpi_link *l, const char *why)
     link_abort(l, text);
 }
 
-static void run_render(mpi_link *l, render_thread *t)
+/* Tells rank 0 once of a signal here; rank 0 then stops handing out. */
+static void report_interrupt(mpi_link *l, mpi_interrupt *mi, bool *told)
+{
+    if (*told || interrupt_count(&mi->watch) == 0)
+        return;
+    message m = {0};
+    m.status = interrupt_signal(&mi->watch);
+    link_send(l, 0, TAG_INTERRUPT, &m);
+    *told = true;
+}
+
+static void run_render(mpi_link *l, render_thread *t, mpi_interrupt *mi)
 {
     int asked = 0; /* requests rank 0 has not answered yet */
-    bool stopped = false;
+    bool stopped = false, told = false;
     for (; asked < CHUNKS_IN_FLIGHT; asked++)
         send_request(l, -1, 0.0, true);
     while (!stopped || asked > 0 || render_thread_pending(t) > 0) {
@@ -67,6 +78,7 @@ static void run_render(mpi_link *l, render_thread *t)
         char why[RT_ERROR_SIZE];
         if (render_thread_failed(t, why, sizeof why))
             report_failure(l, why);
+        report_interrupt(l, mi, &told);
         int from, tag;
         message m;
         while (link_poll(l, &from, &tag, &m)) {
@@ -83,7 +95,7 @@ static void run_render(mpi_link *l, render_thread *t)
     }
 }
 
-int worker_run(mpi_link *l, render_thread *t)
+int worker_run(mpi_link *l, render_thread *t, mpi_interrupt *mi)
 {
     l->watched[0] = true;
     while (!render_thread_setup_done(t)) {
@@ -105,7 +117,7 @@ int worker_run(mpi_link *l, render_thread *t)
         return v.status; /* rank 0 printed why */
 
     double cpu = link_cpu_now();
-    run_render(l, t);
+    run_render(l, t, mi);
     message bye = {0};
     render_thread_timing(t, &bye.timing);
     bye.timing.cpu_seconds = link_cpu_now() - cpu;
@@ -114,5 +126,6 @@ int worker_run(mpi_link *l, render_thread *t)
     l->watched[0] = false;
     message left = {0};
     link_send(l, 0, TAG_LEFT, &left);
-    return EXIT_OK;
+    int signal = interrupt_signal(&mi->watch);
+    return signal ? 128 + signal : EXIT_OK;
 }

@@ -1,13 +1,44 @@
-/* options.c — parses rtview's command line (getopt_long) into
- * viewer_options, with the same limits and messages as `rt render`. */
-#include <errno.h>
-#include <getopt.h>
-#include <math.h>
-#include <stdlib.h>
-#include <string.h>
+/* options.c — rtview's command line: the shared options it takes
+ * (src/frontend/options.h, the same limits and messages as `rt render`)
+ * and its own, parsed into viewer_options. */
+#include <stdio.h>
 
 #include "../core/rt.h"
+#include "../frontend/options.h"
 #include "options.h"
+
+enum {
+    OPT_SHOTS = OPTION_SHARED_END, OPT_LIGHT_STEP, OPT_FPS, OPT_FRAMES, OPT_QUIT_SHOTS
+};
+
+static const option_spec shots = {OPT_SHOTS, "shots", 0, OPTION_TEXT, "DIR", 0, 0, 0, NULL,
+                                  "directory for screenshots (S) [.]"};
+static const option_spec light_step = {OPT_LIGHT_STEP, "light-step", 0, OPTION_NUMBER, "D", 0, 0,
+                                       0, NULL,
+                                       "scene units per light key press [5% of the\n"
+                                       "camera's distance to its look-at point]"};
+static const option_spec fps = {OPT_FPS, "fps", 0, OPTION_NUMBER, "N", 0, 1000, 0, NULL,
+                                "cap the display loop at N frames/s [vsync, or the\n"
+                                "monitor's rate where vsync does not block]"};
+static const option_spec frames = {OPT_FRAMES, "frames", 0, OPTION_INTEGER, "N", 1, 1000000000L,
+                                   0, NULL, "quit after N frames (benchmarks)"};
+static const option_spec quit_shots = {OPT_QUIT_SHOTS, "quit-after-shots", 0, OPTION_INTEGER, "N",
+                                       1, 100000L, 0, NULL,
+                                       "quit once N screenshots are saved (tests)"};
+
+static const option_use viewer_table[] = {
+    {&option_threads, "render threads, {range} [all cores]"},
+    {&option_spp, "samples per pixel to refine to, {range} [the scene's]"},
+    {&option_exposure, "initial exposure [1]"},
+    {&shots, NULL},
+    {&light_step, NULL},
+    {&fps, NULL},
+    {&frames, NULL},
+    {&quit_shots, NULL},
+    {&option_stats, "print fps, key-to-frame latency and samples/s at exit"},
+    {&option_help, NULL},
+};
+#define VIEWER_OPTION_COUNT (sizeof viewer_table / sizeof *viewer_table)
 
 void viewer_usage(FILE *out)
 {
@@ -16,122 +47,46 @@ void viewer_usage(FILE *out)
           "Opens a window on SCENE.json (or the built-in lecture-1 scene) and refines\n"
           "it progressively; the camera and the point lights can be moved live (press H\n"
           "in the window for the controls).\n"
-          "\n"
-          "      --threads N         render threads [all cores]\n"
-          "      --spp N             samples per pixel to refine to [the scene's]\n"
-          "      --exposure X        initial exposure [1]\n"
-          "      --shots DIR         directory for screenshots (S) [.]\n"
-          "      --light-step D      scene units per light key press [5% of the\n"
-          "                          camera's distance to its look-at point]\n"
-          "      --fps N             cap the display loop at N frames/s [vsync, or the\n"
-          "                          monitor's rate where vsync does not block]\n"
-          "      --frames N          quit after N frames (benchmarks)\n"
-          "      --quit-after-shots N  quit once N screenshots are saved (tests)\n"
-          "      --stats             print fps, key-to-frame latency and samples/s at exit\n"
-          "  -h, --help              this text\n"
-          "\n"
+          "\n",
+          out);
+    options_print_help(out, viewer_table, VIEWER_OPTION_COUNT);
+    fputs("\n"
           "Exit status: 0 success, 1 a failure while running (no display, no OpenGL 3.3),\n"
           "2 bad input.\n",
           out);
 }
 
-enum {
-    OPT_THREADS = 256, OPT_SPP, OPT_EXPOSURE, OPT_SHOTS, OPT_LIGHT_STEP, OPT_FPS, OPT_FRAMES,
-    OPT_QUIT_SHOTS, OPT_STATS
-};
-
-static int bad(char *message, size_t size, const char *option, const char *value,
-               const char *expected)
+static void set_option(void *context, int id, const option_value *v)
 {
-    snprintf(message, size, "rtview: %s %s: expected %s", option, value, expected);
-    return VIEWER_EXIT_BAD_INPUT;
-}
-
-static int parse_one(int c, viewer_options *o, char *message, size_t size)
-{
-    long v;
-    double d;
-    switch (c) {
-    case 'h': o->help = true; return VIEWER_EXIT_OK;
-    case OPT_STATS: o->stats = true; return VIEWER_EXIT_OK;
-    case OPT_SHOTS: o->shots_dir = optarg; return VIEWER_EXIT_OK;
-    case OPT_THREADS:
-        if (!rt_parse_long(optarg, 1, RT_MAX_THREADS, &v))
-            return bad(message, size, "--threads", optarg, "an integer in [1, 256]");
-        o->threads = (int)v;
-        return VIEWER_EXIT_OK;
-    case OPT_SPP:
-        if (!rt_parse_long(optarg, 1, RT_MAX_SPP, &v))
-            return bad(message, size, "--spp", optarg, "an integer in [1, 1048576]");
-        o->spp = (int)v;
-        return VIEWER_EXIT_OK;
-    case OPT_FRAMES:
-        if (!rt_parse_long(optarg, 1, 1000000000L, &v))
-            return bad(message, size, "--frames", optarg, "a positive integer");
-        o->frames = v;
-        return VIEWER_EXIT_OK;
-    case OPT_QUIT_SHOTS:
-        if (!rt_parse_long(optarg, 1, 100000L, &v))
-            return bad(message, size, "--quit-after-shots", optarg, "a positive integer");
-        o->quit_after_shots = (int)v;
-        return VIEWER_EXIT_OK;
-    case OPT_EXPOSURE:
-        if (!rt_parse_positive(optarg, &d))
-            return bad(message, size, "--exposure", optarg, "a positive number");
-        o->exposure = (float)d;
-        return VIEWER_EXIT_OK;
-    case OPT_LIGHT_STEP:
-        if (!rt_parse_positive(optarg, &d))
-            return bad(message, size, "--light-step", optarg, "a positive number");
-        o->light_step = d;
-        return VIEWER_EXIT_OK;
-    case OPT_FPS:
-        if (!rt_parse_positive(optarg, &d) || d > 1000.0)
-            return bad(message, size, "--fps", optarg, "a number in (0, 1000]");
-        o->fps = d;
-        return VIEWER_EXIT_OK;
-    default:
-        return VIEWER_EXIT_BAD_INPUT;
+    viewer_options *o = context;
+    switch (id) {
+    case OPTION_STATS: o->stats = true; break;
+    case OPTION_THREADS: o->threads = (int)v->integer; break;
+    case OPTION_SPP: o->spp = (int)v->integer; break;
+    case OPTION_EXPOSURE: o->exposure = (float)v->number; break;
+    case OPT_SHOTS: o->shots_dir = v->text; break;
+    case OPT_LIGHT_STEP: o->light_step = v->number; break;
+    case OPT_FPS: o->fps = v->number; break;
+    case OPT_FRAMES: o->frames = v->integer; break;
+    case OPT_QUIT_SHOTS: o->quit_after_shots = (int)v->integer; break;
+    default: break;
     }
 }
 
 int viewer_options_parse(int argc, char **argv, viewer_options *o, char *message, size_t size)
 {
-    static const struct option longs[] = {
-        {"threads", required_argument, NULL, OPT_THREADS},
-        {"spp", required_argument, NULL, OPT_SPP},
-        {"exposure", required_argument, NULL, OPT_EXPOSURE},
-        {"shots", required_argument, NULL, OPT_SHOTS},
-        {"light-step", required_argument, NULL, OPT_LIGHT_STEP},
-        {"fps", required_argument, NULL, OPT_FPS},
-        {"frames", required_argument, NULL, OPT_FRAMES},
-        {"quit-after-shots", required_argument, NULL, OPT_QUIT_SHOTS},
-        {"stats", no_argument, NULL, OPT_STATS},
-        {"help", no_argument, NULL, 'h'},
-        {NULL, 0, NULL, 0}};
     *o = (viewer_options){.shots_dir = ".", .exposure = 1.0f};
+    char why[512];
+    int positional = 0;
+    int status = options_parse(argc, argv, viewer_table, VIEWER_OPTION_COUNT, "rtview", set_option,
+                               o, &o->scene_path, 1, &positional, why, sizeof why);
     message[0] = '\0';
-    optind = 1;
-    opterr = 0;
-    int c;
-    while ((c = getopt_long(argc, argv, ":h", longs, NULL)) != -1) {
-        if (c == ':') {
-            snprintf(message, size, "rtview: %s needs a value", argv[optind - 1]);
-            return VIEWER_EXIT_BAD_INPUT;
-        }
-        if (c == '?') {
-            snprintf(message, size, "rtview: unknown option '%s' (try rtview --help)",
-                     argv[optind - 1]);
-            return VIEWER_EXIT_BAD_INPUT;
-        }
-        int status = parse_one(c, o, message, size);
-        if (status != VIEWER_EXIT_OK)
-            return status;
+    if (status == OPTIONS_HELP_ASKED) {
+        o->help = true;
+        return VIEWER_EXIT_OK;
     }
-    if (optind < argc)
-        o->scene_path = argv[optind++];
-    if (optind < argc) {
-        snprintf(message, size, "rtview: one scene file at most, got '%s' too", argv[optind]);
+    if (status != OPTIONS_PARSED) {
+        snprintf(message, size, "rtview: %s", why);
         return VIEWER_EXIT_BAD_INPUT;
     }
     return VIEWER_EXIT_OK;

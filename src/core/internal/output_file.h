@@ -35,6 +35,9 @@ rt_status output_file_commit(output_file *f, const char *path, bool replace, rt_
 /* Removes the temporary (if any) and frees what f holds. Safe twice. */
 void output_file_discard(output_file *f);
 
+/* The host tag in this host's temporaries' names. */
+unsigned output_file_host_tag(void);
+
 /* Whether `name` is a temporary of this scheme, and if so the host tag and
  * the writer's process id it carries. */
 bool output_file_parse_temporary(const char *name, unsigned *host, long *pid);
