@@ -5,6 +5,8 @@
  * output written whole on success. Skipped when RT_BIN is not set. */
 #include <criterion/criterion.h>
 #include <dirent.h>
+#include <math.h>
+#include <signal.h>
 #include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -13,11 +15,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "core/internal/output_file.h"
+
 #define MAX_ARGS 16
 #define OUTPUT_SIZE 8192
 
 typedef struct run_result {
     int status; /* exit status, or −1 if killed by a signal */
+    int signal; /* the signal that ended it, or 0 */
     char out[OUTPUT_SIZE], err[OUTPUT_SIZE];
 } run_result;
 
@@ -78,8 +83,14 @@ static void read_log(const char *path, char *out)
         fclose(f);
 }
 
-/* Runs $RT_BIN with the NULL-terminated arguments. */
-static void run(run_result *r, const char *const *args)
+static void log_paths(char *out_path, char *err_path, size_t size)
+{
+    snprintf(out_path, size, "%s/stdout", logs);
+    snprintf(err_path, size, "%s/stderr", logs);
+}
+
+/* Starts $RT_BIN with the NULL-terminated arguments, without waiting. */
+static pid_t start(const char *const *args)
 {
     const char *argv[MAX_ARGS + 2] = {rt_bin()};
     int n = 0;
@@ -88,8 +99,7 @@ static void run(run_result *r, const char *const *args)
         n++;
     }
     char out_path[128], err_path[128];
-    snprintf(out_path, sizeof out_path, "%s/stdout", logs);
-    snprintf(err_path, sizeof err_path, "%s/stderr", logs);
+    log_paths(out_path, err_path, sizeof out_path);
     fflush(NULL);
     pid_t pid = fork();
     cr_assert_neq(pid, -1, "fork failed");
@@ -101,26 +111,43 @@ static void run(run_result *r, const char *const *args)
         execv(argv[0], (char *const *)argv);
         _exit(127);
     }
+    return pid;
+}
+
+static void finish(run_result *r, pid_t pid)
+{
     int wstatus;
     cr_assert_eq(waitpid(pid, &wstatus, 0), pid);
     r->status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1;
+    r->signal = WIFSIGNALED(wstatus) ? WTERMSIG(wstatus) : 0;
+    char out_path[128], err_path[128];
+    log_paths(out_path, err_path, sizeof out_path);
     read_log(out_path, r->out);
     read_log(err_path, r->err);
 }
 
-/* The names in `work`, space-separated ("" when empty). */
+/* Runs $RT_BIN with the NULL-terminated arguments. */
+static void run(run_result *r, const char *const *args)
+{
+    finish(r, start(args));
+}
+
+/* The names in `work`, sorted, space-separated ("" when empty). */
 static void list_work(char *names, size_t size)
 {
     names[0] = '\0';
-    DIR *d = opendir(work);
-    cr_assert_not_null(d);
-    struct dirent *e;
-    while ((e = readdir(d)))
-        if (strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0) {
+    struct dirent **entries;
+    int n = scandir(work, &entries, NULL, alphasort);
+    cr_assert_geq(n, 0);
+    for (int i = 0; i < n; i++) {
+        const char *name = entries[i]->d_name;
+        if (strcmp(name, ".") != 0 && strcmp(name, "..") != 0) {
             size_t used = strlen(names);
-            snprintf(names + used, size - used, "%s%s", used ? " " : "", e->d_name);
+            snprintf(names + used, size - used, "%s%s", used ? " " : "", name);
         }
-    closedir(d);
+        free(entries[i]);
+    }
+    free(entries);
 }
 
 static void expect_work_holds(const char *expected, const char *why)
@@ -318,4 +345,204 @@ Test(cli, help_exits_0, .init = make_scratch, .fini = remove_scratch)
         cr_expect_not_null(strstr(r.out, *o), "rt render --help lacks \"%s\"", *o);
     run(&r, (const char *const[]){NULL});
     cr_expect_eq(r.status, 2, "rt without a command");
+}
+
+/* ---------------------------------------------------------------- outputs */
+
+/* The output's mode is 0666 & ~umask, as for any tool's file. */
+Test(cli, output_mode_follows_the_umask, .init = make_scratch, .fini = remove_scratch)
+{
+    rt_bin();
+    const mode_t masks[] = {022, 077, 002}, modes[] = {0644, 0600, 0664};
+    char png[128];
+    snprintf(png, sizeof png, "%s/m.png", work);
+    for (int i = 0; i < 3; i++) {
+        mode_t old = umask(masks[i]);
+        run_result r;
+        run(&r, (const char *const[]){"render", "tests/scenes/tiny.json", "-q", "-o", png, NULL});
+        umask(old);
+        cr_expect_eq(r.status, 0, "%s", r.err);
+        struct stat st;
+        cr_assert_eq(stat(png, &st), 0);
+        cr_expect_eq(st.st_mode & 07777, modes[i], "umask %03o gave mode %03o", masks[i],
+                     st.st_mode & 07777);
+    }
+}
+
+/* A 255-byte name (NAME_MAX) works; the temporary's name fits too. */
+Test(cli, longest_output_name_works, .init = make_scratch, .fini = remove_scratch)
+{
+    rt_bin();
+    char name[256], path[512];
+    memset(name, 'a', 251);
+    strcpy(name + 251, ".png");
+    snprintf(path, sizeof path, "%s/%s", work, name);
+    run_result r;
+    run(&r, (const char *const[]){"render", "tests/scenes/tiny.json", "-q", "-o", path, NULL});
+    cr_expect_eq(r.status, 0, "exit status %d (stderr: %s)", r.status, r.err);
+    expect_work_holds(name, "a 255-byte name");
+}
+
+static void read_text(const char *path, char *out, size_t size)
+{
+    FILE *f = fopen(path, "rb");
+    cr_assert_not_null(f, "%s", path);
+    out[fread(out, 1, size - 1, f)] = '\0';
+    fclose(f);
+}
+
+/* -o naming the scene itself, through a hard or a symbolic link, is
+ * refused before anything is written: the scene stays as it was. */
+Test(cli, output_that_is_the_scene_is_refused, .init = make_scratch, .fini = remove_scratch)
+{
+    rt_bin();
+    char scene[128], hard[128], soft[128], before[4096], after[4096];
+    snprintf(scene, sizeof scene, "%s/scene.json", work);
+    snprintf(hard, sizeof hard, "%s/hard.png", work);
+    snprintf(soft, sizeof soft, "%s/soft.pfm", work);
+    read_text("tests/scenes/tiny.json", before, sizeof before);
+    FILE *f = fopen(scene, "wb");
+    cr_assert_not_null(f);
+    fputs(before, f);
+    fclose(f);
+    cr_assert_eq(link(scene, hard), 0);
+    cr_assert_eq(symlink("scene.json", soft), 0);
+    const char *outputs[] = {hard, soft};
+    for (int i = 0; i < 2; i++) {
+        run_result r;
+        run(&r, (const char *const[]){"render", scene, "-q", "-o", outputs[i], NULL});
+        cr_expect_eq(r.status, 2, "-o %s: exit status %d", outputs[i], r.status);
+        cr_expect(one_line(r.err), "%s", r.err);
+        cr_expect_not_null(strstr(r.err, "is the input file"), "%s", r.err);
+        cr_expect_not_null(strstr(r.err, scene), "%s", r.err);
+    }
+    read_text(scene, after, sizeof after);
+    cr_expect_str_eq(after, before, "the scene was changed");
+    expect_work_holds("hard.png scene.json soft.pfm", "after the refusals");
+}
+
+/* A temporary left by a killed writer (its pid is dead) is removed by the
+ * next render into the directory; a live process's is kept. */
+Test(cli, killed_writer_leftover_is_cleaned, .init = make_scratch, .fini = remove_scratch)
+{
+    rt_bin();
+    pid_t dead = fork();
+    cr_assert_neq(dead, -1);
+    if (dead == 0)
+        _exit(0);
+    cr_assert_eq(waitpid(dead, NULL, 0), dead);
+    char stale[128], live[128], path[256];
+    snprintf(stale, sizeof stale, "o.pfm.rt-tmp-%08x-%ld-abc123", output_file_host_tag(),
+             (long)dead);
+    snprintf(live, sizeof live, "o.pfm.rt-tmp-%08x-%ld-abc123", output_file_host_tag(),
+             (long)getpid());
+    const char *names[] = {stale, live};
+    for (int i = 0; i < 2; i++) {
+        snprintf(path, sizeof path, "%s/%s", work, names[i]);
+        FILE *f = fopen(path, "wb");
+        cr_assert_not_null(f);
+        fputs("half an image", f);
+        fclose(f);
+    }
+    snprintf(path, sizeof path, "%s/o.pfm", work);
+    run_result r;
+    run(&r, (const char *const[]){"render", "tests/scenes/tiny.json", "-q", "-o", path, NULL});
+    cr_expect_eq(r.status, 0, "%s", r.err);
+    char expected[300];
+    snprintf(expected, sizeof expected, "o.pfm %s", live);
+    expect_work_holds(expected, "the stale temporary removed, the live one kept");
+}
+
+/* ---------------------------------------------------------------- signals */
+
+/* Waits until the child has its signal watch thread (two threads or more),
+ * so that a signal sent now is handled rather than fatal by default. */
+static void wait_for_watch(pid_t pid)
+{
+    char dir[64];
+    snprintf(dir, sizeof dir, "/proc/%ld/task", (long)pid);
+    for (int i = 0; i < 3000; i++) {
+        DIR *d = opendir(dir);
+        int threads = 0;
+        for (struct dirent *e; d && (e = readdir(d));)
+            threads += e->d_name[0] != '.';
+        if (d)
+            closedir(d);
+        if (threads >= 2)
+            return;
+        usleep(10000);
+    }
+    cr_assert_fail("rt never started its signal watch");
+}
+
+/* The first SIGINT or SIGTERM stops the render and writes the image
+ * rendered so far, whole and valid, saying how many samples it holds; rt
+ * then ends by that signal (130 or 143 in a shell). */
+Test(cli, first_signal_writes_the_picture, .init = make_scratch, .fini = remove_scratch,
+     .timeout = 120)
+{
+    rt_bin();
+    const int signals[] = {SIGINT, SIGTERM};
+    char pfm[128];
+    snprintf(pfm, sizeof pfm, "%s/c.pfm", work);
+    for (int k = 0; k < 2; k++) {
+        pid_t pid = start((const char *const[]){"render", "scenes/cornell.json", "--width", "48",
+                                                "--height", "32", "--spp", "1000000", "-o", pfm,
+                                                NULL});
+        wait_for_watch(pid);
+        kill(pid, signals[k]);
+        run_result r;
+        finish(&r, pid);
+        cr_expect_eq(r.signal, signals[k], "ended by signal %d, status %d: %s", r.signal,
+                     r.status, r.err);
+        cr_expect_not_null(strstr(r.err, "holds the image rendered so far"), "%s", r.err);
+        cr_expect_not_null(strstr(r.err, "samples per pixel (of 1000000)"), "%s", r.err);
+        expect_work_holds("c.pfm", "after one signal");
+        FILE *f = fopen(pfm, "rb");
+        cr_assert_not_null(f);
+        char header[15] = "";
+        cr_assert_eq(fread(header, 1, 14, f), 14);
+        cr_expect(memcmp(header, "PF\n48 32\n-1.0\n", 14) == 0, "PFM header \"%.14s\"", header);
+        float pixels[48 * 32 * 3];
+        cr_expect_eq(fread(pixels, sizeof *pixels, 48 * 32 * 3, f), 48 * 32 * 3);
+        char extra;
+        cr_expect_eq(fread(&extra, 1, 1, f), 0, "data after the last pixel");
+        fclose(f);
+        int bad = 0;
+        double sum = 0.0;
+        for (int i = 0; i < 48 * 32 * 3; i++) {
+            bad += !isfinite(pixels[i]) || pixels[i] < 0.0f;
+            sum += pixels[i];
+        }
+        cr_expect_eq(bad, 0, "%d values are negative or not finite", bad);
+        cr_expect_gt(sum, 0.0, "a black image");
+        unlink(pfm);
+    }
+}
+
+/* A second signal aborts: nothing written, no temporary left. */
+Test(cli, second_signal_aborts, .init = make_scratch, .fini = remove_scratch, .timeout = 120)
+{
+    rt_bin();
+    char pfm[128];
+    snprintf(pfm, sizeof pfm, "%s/c.pfm", work);
+    pid_t pid = start((const char *const[]){"render", "scenes/cornell.json", "--width", "512",
+                                            "--height", "512", "--spp", "1000000", "-o", pfm,
+                                            NULL});
+    wait_for_watch(pid);
+    kill(pid, SIGINT);
+    /* A second SIGINT sent while the first is pending would merge with it:
+     * wait until rt has taken the first (it says so). */
+    char err_path[128], out_path[128], text[OUTPUT_SIZE] = "";
+    log_paths(out_path, err_path, sizeof out_path);
+    for (int i = 0; i < 3000 && !strstr(text, "stopping the render"); i++) {
+        usleep(10000);
+        read_log(err_path, text);
+    }
+    kill(pid, SIGINT);
+    run_result r;
+    finish(&r, pid);
+    cr_expect_eq(r.signal, SIGINT, "ended by signal %d, status %d: %s", r.signal, r.status, r.err);
+    cr_expect_not_null(strstr(r.err, "again: aborted, nothing written"), "%s", r.err);
+    expect_work_holds("", "after two signals");
 }

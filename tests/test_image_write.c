@@ -9,13 +9,16 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <OpenEXR/openexr.h>
 #include <stb_image.h>
 
 #include "core/rt.h"
+#include "core/internal/output_file.h"
 
 #define W 37 /* odd sizes: rows that are not a multiple of EXR's 16-line chunks */
 #define H 21
@@ -83,7 +86,7 @@ static float *test_image(void)
 
 static const char *in_scratch(const char *name)
 {
-    static char path[256];
+    static char path[512];
     snprintf(path, sizeof path, "%s/%s", scratch, name);
     return path;
 }
@@ -257,7 +260,7 @@ Test(image_write, failed_writes_leave_no_temporary)
     cr_assert_eq(stat(in_scratch("old.pfm"), &before), 0);
     for (int i = 0; i < 4; i++) {
         rt_error err;
-        char path[256];
+        char path[512];
         snprintf(path, sizeof path, "%s", in_scratch("taken"));
         cr_expect_eq(rt_image_write(path, formats[i], rgb, W, H, 1.0f, &err), RT_ERR_IO);
         cr_expect_not_null(strstr(err.message, path), "\"%s\" names the file", err.message);
@@ -275,4 +278,142 @@ Test(image_write, failed_writes_leave_no_temporary)
                  RT_ERR_IO);
     cr_expect_not_null(strstr(err.message, "no/such/dir.exr"), "%s", err.message);
     free(rgb);
+}
+
+/* Outputs are created as other tools create theirs: 0666 & ~umask. */
+Test(image_write, mode_follows_the_umask)
+{
+    float *rgb = test_image();
+    const mode_t masks[] = {022, 077, 002}, modes[] = {0644, 0600, 0664};
+    rt_image_format formats[] = {RT_IMAGE_PNG, RT_IMAGE_HDR, RT_IMAGE_PFM, RT_IMAGE_EXR};
+    const char *names[] = {"m.png", "m.hdr", "m.pfm", "m.exr"};
+    for (int m = 0; m < 3; m++)
+        for (int i = 0; i < 4; i++) {
+            mode_t old = umask(masks[m]);
+            write_ok(names[i], formats[i], rgb, 1.0f);
+            umask(old);
+            struct stat st;
+            cr_assert_eq(stat(in_scratch(names[i]), &st), 0);
+            cr_expect_eq(st.st_mode & 07777, modes[m], "umask %03o: %s has mode %03o, expected %03o",
+                         masks[m], names[i], st.st_mode & 07777, modes[m]);
+        }
+    free(rgb);
+}
+
+/* A name of NAME_MAX bytes (255 here) works: the temporary's own name is
+ * shortened to fit; one byte more is refused with the limit named. */
+Test(image_write, longest_file_name_works)
+{
+    float *rgb = test_image();
+    char name[300];
+    memset(name, 'n', 251);
+    strcpy(name + 251, ".pfm");
+    write_ok(name, RT_IMAGE_PFM, rgb, 1.0f);
+    expect_only(name);
+    rt_error err;
+    cr_expect_eq(rt_image_write_new(in_scratch(name), RT_IMAGE_PFM, rgb, W, H, 1.0f, &err),
+                 RT_ERR_IO);
+    cr_expect_not_null(strstr(err.message, "already exists"), "%s", err.message);
+    memset(name, 'n', 252);
+    strcpy(name + 252, ".pfm");
+    cr_expect_eq(rt_image_write(in_scratch(name), RT_IMAGE_PFM, rgb, W, H, 1.0f, &err), RT_ERR_IO);
+    cr_expect_not_null(strstr(err.message, "256 bytes, longer than its directory allows (255)"),
+                       "%s", err.message);
+    free(rgb);
+}
+
+static bool cancel_after(void *context)
+{
+    int *calls = context;
+    return --*calls < 0;
+}
+
+/* A cancelled write removes its temporary and leaves the old file as it
+ * was, for every format. */
+Test(image_write, cancelled_write_keeps_the_old_file)
+{
+    float *rgb = test_image();
+    rt_image_format formats[] = {RT_IMAGE_PNG, RT_IMAGE_HDR, RT_IMAGE_PFM, RT_IMAGE_EXR};
+    write_ok("old.pfm", RT_IMAGE_PFM, rgb, 1.0f);
+    struct stat before;
+    cr_assert_eq(stat(in_scratch("old.pfm"), &before), 0);
+    for (int i = 0; i < 4; i++) {
+        int calls = 1; /* a piece written, then cancelled */
+        rt_error err;
+        cr_expect_eq(rt_image_write_cancellable(in_scratch("old.pfm"), formats[i], rgb, W, H, 1.0f,
+                                                cancel_after, &calls, &err),
+                     RT_ERR_CANCELLED, "format %d", i);
+        cr_expect_lt(calls, 0, "format %d: the cancel test was asked", i);
+        expect_only("old.pfm");
+    }
+    struct stat after;
+    cr_assert_eq(stat(in_scratch("old.pfm"), &after), 0);
+    cr_expect_eq(after.st_ino, before.st_ino);
+    int never = 1 << 30;
+    rt_error err;
+    cr_expect_eq(rt_image_write_cancellable(in_scratch("new.exr"), RT_IMAGE_EXR, rgb, W, H, 1.0f,
+                                            cancel_after, &never, &err),
+                 RT_OK, "%s", err.message);
+    expect_only("new.exr old.pfm");
+    free(rgb);
+}
+
+static bool die_now(void *context)
+{
+    (void)context;
+    kill(getpid(), SIGKILL);
+    return false;
+}
+
+/* SIGKILL mid-write (here the writer kills itself from its cancel test)
+ * leaves a temporary named with the writer's pid; the next write into the
+ * directory removes it, while a live writer's temporary is kept. */
+Test(image_write, killed_writer_leftover_is_cleaned)
+{
+    float *rgb = test_image();
+    fflush(NULL);
+    pid_t child = fork();
+    cr_assert_neq(child, -1);
+    if (child == 0) {
+        rt_error err;
+        rt_image_write_cancellable(in_scratch("big.pfm"), RT_IMAGE_PFM, rgb, W, H, 1.0f, die_now,
+                                   NULL, &err);
+        _exit(0);
+    }
+    int status;
+    cr_assert_eq(waitpid(child, &status, 0), child);
+    cr_assert(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+    char list[512];
+    listing(list, sizeof list);
+    unsigned host;
+    long pid = 0;
+    cr_assert(output_file_parse_temporary(list, &host, &pid), "leftover \"%s\"", list);
+    cr_expect_eq(pid, (long)child, "the leftover \"%s\" names its writer", list);
+    cr_expect_eq(strncmp(list, "big.pfm.rt-tmp-", 15), 0, "%s", list);
+    /* A temporary of a live process (ours, or our parent's) is kept. */
+    char live[128];
+    snprintf(live, sizeof live, "x.png.rt-tmp-%08x-%ld-abcdef", host, (long)getppid());
+    FILE *f = fopen(in_scratch(live), "wb");
+    cr_assert_not_null(f);
+    fclose(f);
+    write_ok("next.png", RT_IMAGE_PNG, rgb, 1.0f);
+    char expected[512];
+    snprintf(expected, sizeof expected, "next.png %s", live);
+    expect_only(expected);
+    free(rgb);
+}
+
+Test(image_write, temporary_names_parse)
+{
+    unsigned host;
+    long pid;
+    cr_expect(output_file_parse_temporary("a.png.rt-tmp-0000beef-42-zz09ab", &host, &pid) &&
+              host == 0xbeef && pid == 42);
+    cr_expect(output_file_parse_temporary("a.rt-tmp-.rt-tmp-00000001-7-aaaaaa", &host, &pid) &&
+              pid == 7);
+    cr_expect_not(output_file_parse_temporary("a.png.tmp-abcdef", &host, &pid));
+    cr_expect_not(output_file_parse_temporary("a.png.rt-tmp-0000beef-42-zz09a", &host, &pid));
+    cr_expect_not(output_file_parse_temporary("a.png.rt-tmp-0000beef--42-zz09ab", &host, &pid));
+    cr_expect_not(output_file_parse_temporary("a.png.rt-tmp-beef-42-zz09ab", &host, &pid));
+    cr_expect_not(output_file_parse_temporary("a.png.rt-tmp-0000beef-0-zz09ab", &host, &pid));
 }

@@ -151,8 +151,8 @@ static void on_interrupt(void *context, int count, int signal)
         if (ri->renderer)
             rt_renderer_cancel(ri->renderer);
         if (!ri->quiet)
-            fprintf(stderr, "\nrt: %s: stopping after the tiles in flight, then writing the "
-                            "image (again to abort)\n",
+            fprintf(stderr, "\nrt: %s: stopping the render, then writing the image rendered "
+                            "so far (again to abort)\n",
                     signal == SIGINT ? "SIGINT" : "SIGTERM");
     } else if (!ri->writing) {
         fprintf(stderr, "rt: %s again: aborted, nothing written\n",

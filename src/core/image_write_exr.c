@@ -22,14 +22,27 @@ typedef struct exr_sink {
     bool failed; /* keeps the first (most telling) message */
 } exr_sink;
 
+/* Sets the reason once (the first is the most telling). */
+static void sink_fail(exr_sink *sink, const char *why)
+{
+    if (!sink->failed)
+        text_format(sink->why, sink->why_size, "%s", why);
+    sink->failed = true;
+}
+
+/* Reports through the sink, not through error_cb: the library calls the
+ * error handler with the context locked, where exr_get_user_data would
+ * wait for that lock forever. */
 static int64_t sink_write(exr_const_context_t context, void *user_data, const void *buffer,
                           uint64_t size, uint64_t offset, exr_stream_error_func_ptr_t error_cb)
 {
+    (void)context;
+    (void)error_cb;
     exr_sink *sink = user_data;
     const uint8_t *bytes = buffer;
     uint64_t done = 0;
     if (sink->cancelled && sink->cancelled(sink->context)) {
-        error_cb(context, EXR_ERR_WRITE_IO, "cancelled");
+        sink_fail(sink, "cancelled");
         return -1;
     }
     while (done < size) {
@@ -37,7 +50,7 @@ static int64_t sink_write(exr_const_context_t context, void *user_data, const vo
         if (n < 0 && errno == EINTR)
             continue;
         if (n <= 0) {
-            error_cb(context, EXR_ERR_WRITE_IO, "%s", n < 0 ? strerror(errno) : "short write");
+            sink_fail(sink, n < 0 ? strerror(errno) : "short write");
             return -1;
         }
         done += (uint64_t)n;
@@ -45,17 +58,14 @@ static int64_t sink_write(exr_const_context_t context, void *user_data, const vo
     return (int64_t)size;
 }
 
-/* Replaces the library's default handler, which prints to stderr. */
+/* Replaces the library's default handler, which prints to stderr. It may
+ * run with the context locked (see sink_write), so it keeps nothing; the
+ * sink's reason or the error code's message is reported instead. */
 static void sink_error(exr_const_context_t context, exr_result_t code, const char *message)
 {
-    void *user_data = NULL;
-    if (exr_get_user_data(context, &user_data) != EXR_ERR_SUCCESS || !user_data)
-        return;
-    exr_sink *sink = user_data;
-    if (!sink->failed)
-        text_format(sink->why, sink->why_size, "OpenEXR: %s (%s)", message,
-                    exr_get_error_code_as_string(code));
-    sink->failed = true;
+    (void)context;
+    (void)code;
+    (void)message;
 }
 
 static int channel_offset(const char *name)
