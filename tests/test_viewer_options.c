@@ -56,6 +56,15 @@ Test(viewer_options, bad_input_is_named)
     cr_expect(strstr(message, "'b.json'") != NULL, "%s", message);
     const char *exposure[] = {"rtview", "--exposure", "-1"};
     cr_expect_eq(parse(&o, message, 3, exposure), VIEWER_EXIT_BAD_INPUT);
+    const char *frames[] = {"rtview", "--frames", "0"};
+    cr_expect_eq(parse(&o, message, 3, frames), VIEWER_EXIT_BAD_INPUT);
+    cr_expect_str_eq(message, "rtview: --frames 0: expected an integer in [1, 1000000000]");
+    const char *fps[] = {"rtview", "--fps", "1001"};
+    cr_expect_eq(parse(&o, message, 3, fps), VIEWER_EXIT_BAD_INPUT);
+    cr_expect_str_eq(message, "rtview: --fps 1001: expected a number in (0, 1000]");
+    const char *threads[] = {"rtview", "--threads", "257"};
+    cr_expect_eq(parse(&o, message, 3, threads), VIEWER_EXIT_BAD_INPUT);
+    cr_expect_str_eq(message, "rtview: --threads 257: expected an integer in [1, 256]");
     const char *help[] = {"rtview", "-h"};
     cr_expect_eq(parse(&o, message, 2, help), VIEWER_EXIT_OK);
     cr_expect(o.help);
