@@ -6,7 +6,11 @@
 #   - a --time budget's image is the --spp image of the samples it reports;
 #   - bad input on one rank or on all: one clear line, status 2, no hang;
 #   - a rank stopped (SIGSTOP) or killed (SIGKILL) mid-render: the job ends
-#     with an error instead of hanging.
+#     with an error instead of hanging;
+#   - SIGINT on any rank (or SIGTERM, what mpirun sends every rank on
+#     Ctrl-C): the chunks in flight finish and rank 0 writes the image they
+#     make, status 128 + the signal; a second one aborts, writing nothing;
+#   - -o naming the scene (through a link) is refused, the scene untouched.
 # Every mpirun is bounded by `timeout`; status 124 means a hang.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
@@ -146,7 +150,7 @@ expect_bad_input $? "a corrupt scene on every rank" "^rt-mpi: $BAD"
 mpi 2 render "$SCENE" --spp 0
 expect_bad_input $? "a bad option" "^rt-mpi: --spp 0: expected"
 mpi 2 render "$SCENE" -o "$work/no/such/dir/x.exr"
-expect_bad_input $? "an output directory that does not exist" "cannot create the output"
+expect_bad_input $? "an output directory that does not exist" "x.exr: cannot create a file here"
 if [ -e "$work/b.pfm" ]; then fail "a failed job wrote an image"; fi
 if mpi 2 render --help >"$work/out" && [ "$(grep -c '^usage: ' "$work/out")" = 1 ]; then
     pass "--help: printed once, status 0"
@@ -185,6 +189,82 @@ else
     fail "a killed rank: status $status: $(head -c 300 "$work/err")"
 fi
 if [ -e "$work/d.pfm" ]; then fail "a failed job wrote an image"; fi
+
+# ---------------------------------------------------------------- interruptions
+# rank 1 runs under a shell that records its pid (as above); it gets SIGINT
+# once its signal watch runs, i.e. once the job renders (an ASSIGN came).
+# With two signals, chunks of 64 spp on a larger image take long enough
+# that the second comes while the first chunk still renders.
+interrupt_rank_1() { # interrupt_rank_1 COUNT SIGNAL: prints mpirun's status
+    rm -f "$work/pid" "$work/i.pfm"
+    local args=(render "$SCENE" "${SIZE[@]}" --spp 1000000 -o "$work/i.pfm")
+    if [ "$1" = 2 ]; then args+=(--width 200 --height 200 --chunk 64); fi
+    timeout 60 mpirun --oversubscribe -np 1 "$RT_MPI" "${args[@]}" \
+        : -np 1 sh -c 'echo $$ > "$0"; exec "$@"' "$work/pid" "$RT_MPI" "${args[@]}" \
+        2>"$work/err" &
+    local job=$!
+    for _ in $(seq 100); do [ -s "$work/pid" ] && break; sleep 0.1; done
+    local pid
+    pid=$(cat "$work/pid")
+    for _ in $(seq 300); do
+        [ "$(ls "/proc/$pid/task" 2>/dev/null | wc -l)" -ge 3 ] && break; sleep 0.1
+    done
+    sleep 1
+    kill "-$2" "$pid"
+    if [ "$1" = 2 ]; then sleep 0.3; kill "-$2" "$pid"; fi
+    wait "$job"
+    local status=$?
+    reap_signalled_rank
+    echo "$status"
+}
+status=$(interrupt_rank_1 1 INT)
+held=$(sed -n 's/^rt-mpi: SIGINT on rank 1 .*: .* holds the image rendered so far, \([0-9]*\) samples per pixel.*/\1/p' "$work/err")
+if [ "$status" = 130 ] && [ -n "$held" ] && [ "$held" -gt 0 ] &&
+    [ "$(head -c "$HEADER" "$work/i.pfm" | od -An -c | tr -d ' \n')" = 'PF\n4032\n-1.0\n' ] &&
+    [ "$(wc -c <"$work/i.pfm")" = $((HEADER + 40 * 32 * 12)) ] &&
+    [ -z "$(ls "$work" | grep tmp-)" ]; then
+    pass "SIGINT on rank 1: status 130, the image of $held spp written whole"
+else
+    fail "SIGINT on rank 1: status $status, spp '$held': $(head -c 400 "$work/err")"
+fi
+if [ -n "$held" ] && mpi 1 render "$SCENE" "${SIZE[@]}" --spp "$held" -q -o "$work/i_ref.pfm" &&
+    cmp -s "$work/i.pfm" "$work/i_ref.pfm"; then
+    pass "the interrupted image is the --spp $held image, bit for bit"
+else
+    fail "the interrupted image differs from --spp '$held'"
+fi
+status=$(interrupt_rank_1 2 INT)
+if [ "$status" != 0 ] && [ "$status" != 124 ] && [ ! -e "$work/i.pfm" ] &&
+    [ -z "$(ls "$work" | grep tmp-)" ] && grep -q "SIGINT again: aborted" "$work/err"; then
+    pass "two SIGINTs on rank 1: aborted (status $status), nothing written"
+else
+    fail "two SIGINTs: status $status, $(ls "$work"): $(head -c 300 "$work/err")"
+fi
+# Ctrl-C on mpirun: OpenMPI sends every rank SIGTERM (then SIGKILL after a
+# grace period); the ranks finish their chunks and rank 0 writes in time.
+rm -f "$work/i.pfm"
+timeout 60 mpirun --oversubscribe -np 2 "$RT_MPI" render "$SCENE" "${SIZE[@]}" --spp 1000000 \
+    -o "$work/i.pfm" 2>"$work/err" &
+job=$!
+sleep 3 # rt-mpi blocks SIGTERM from its first instruction on: only exec must be over
+kill -INT "$job"
+wait "$job"
+status=$?
+if [ -s "$work/i.pfm" ] && grep -q "^rt-mpi: SIGTERM on rank .* holds the image rendered so far" "$work/err" &&
+    [ -z "$(ls "$work" | grep tmp-)" ]; then
+    pass "SIGINT on mpirun: every rank got SIGTERM, the image was written (mpirun status $status)"
+else
+    fail "SIGINT on mpirun: status $status: $(head -c 300 "$work/err")"
+fi
+cp "$SCENE" "$work/scene.json"
+ln -sf scene.json "$work/scene.pfm"
+mpi 2 render "$work/scene.json" -o "$work/scene.pfm"
+expect_bad_input $? "-o that is the scene (a symbolic link)" "is the input file"
+if cmp -s "$SCENE" "$work/scene.json"; then
+    pass "the scene is untouched"
+else
+    fail "the scene was changed"
+fi
 
 if [ "$failures" -gt 0 ]; then
     echo "test-mpi: $failures failed"
