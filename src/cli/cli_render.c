@@ -262,9 +262,13 @@ static int write_output(rt_renderer *renderer, const rt_scene *scene, const rt_r
         fprintf(stderr, "rt: %s\n", err.message);
         return status == RT_ERR_CANCELLED ? EXIT_OK : EXIT_FAILURE_RUN; /* ends by the signal */
     }
-    if (interrupted(ri)) {
-        rt_render_stats st;
-        rt_renderer_stats_get(renderer, &st);
+    rt_render_stats st;
+    rt_renderer_stats_get(renderer, &st);
+    if (interrupted(ri) && (st.spp_min >= plan->samples_per_pixel || rt_renderer_done(renderer))) {
+        fprintf(stderr, "rt: interrupted while writing: %s was written whole, the render "
+                        "complete\n",
+                o->output);
+    } else if (interrupted(ri)) {
         fprintf(stderr, "rt: interrupted: %s holds the image rendered so far, %d",
                 o->output, st.spp_min);
         if (st.spp_max != st.spp_min)
