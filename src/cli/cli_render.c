@@ -1,7 +1,7 @@
 /* cli_render.c — `rt render`: load a scene, apply command-line overrides,
  * render in passes (to a sample count, a time budget or a target error) with
- * progress on a terminal, and write the image atomically. */
-#include <errno.h>
+ * progress on a terminal, and write the image atomically; SIGINT or SIGTERM
+ * stops the render and writes what it holds, a second one aborts. */
 #include <math.h>
 #include <pthread.h>
 #include <signal.h>

@@ -128,7 +128,7 @@ static bool check_value(const option_spec *spec, const char *text, option_value 
 }
 
 /* getopt_long's tables from ours: "short" options string and long options. */
-static bool build_tables(const option_use *uses, size_t count, struct option *longs,
+static void build_tables(const option_use *uses, size_t count, struct option *longs,
                          char *shorts)
 {
     char *s = shorts;
@@ -145,7 +145,6 @@ static bool build_tables(const option_use *uses, size_t count, struct option *lo
     }
     *s = '\0';
     longs[count] = (struct option){NULL, 0, NULL, 0};
-    return true;
 }
 
 static const option_spec *find(const option_use *uses, size_t count, int id)
