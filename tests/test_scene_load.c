@@ -411,7 +411,7 @@ Test(scene_load, bad_files)
     expect_file_refused("tests/scenes/bad/no-such-file.json", RT_ERR_IO,
                         "tests/scenes/bad/no-such-file.json: cannot open: No such file or directory");
     expect_file_refused("tests/scenes/bad", RT_ERR_IO,
-                        "tests/scenes/bad: cannot read: not a regular file");
+                        "tests/scenes/bad: is a directory");
     expect_file_refused("tests/scenes/bad/empty.json", RT_ERR_PARSE,
                         "tests/scenes/bad/empty.json: the file is empty");
     expect_file_refused("tests/scenes/bad/truncated.json", RT_ERR_PARSE,

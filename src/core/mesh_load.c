@@ -13,12 +13,14 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <assimp/cfileio.h>
 #include <assimp/cimport.h>
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <stb_image.h>
 
+#include "internal/input_file.h"
 #include "internal/mesh.h"
 #include "internal/text.h"
 #include "internal/texture.h"
@@ -200,7 +202,7 @@ static unsigned import_flags(rt_mesh_normals normals)
 typedef struct mesh_loader {
     rt_scene *scene;
     const char *name;      /* the mesh file, for messages */
-    const char *directory; /* for texture paths: the mesh file's */
+    const char *directory_of; /* texture paths are relative to this file; NULL: from memory */
     const struct aiScene *ai;
     const rt_mesh_options *options;
     int *materials; /* scene material of each aiMaterial, −1 until made */
@@ -209,40 +211,26 @@ typedef struct mesh_loader {
 
 static rt_status load_texture(mesh_loader *ml, const char *file, int *texture)
 {
-    rt_texture t;
     char where[RT_ERROR_SIZE];
     text_format(where, sizeof where, "%s: texture %s", ml->name, file);
-    rt_status status;
     const struct aiTexture *embedded = NULL;
     if (file[0] == '*') {
         unsigned index = (unsigned)atoi(file + 1);
         if (index < ml->ai->mNumTextures)
             embedded = ml->ai->mTextures[index];
     }
-    if (embedded && embedded->mHeight == 0) {
-        int width, height, channels;
-        unsigned char *rgb = stbi_load_from_memory((const unsigned char *)embedded->pcData,
-                                                   (int)embedded->mWidth, &width, &height,
-                                                   &channels, 3);
-        if (!rgb)
-            return mesh_fail(ml->err, RT_ERR_IO, where, " cannot decode the embedded image");
-        status = texture_from_rgb8(&t, rgb, width, height, RT_WRAP_REPEAT, TEXTURE_SRGB);
-        stbi_image_free(rgb);
-        if (status != RT_OK)
-            return mesh_fail(ml->err, status, where, " image too large");
-    } else {
-        char path[1024];
-        text_format(path, sizeof path, "%s%s", file[0] == '/' ? "" : ml->directory, file);
-        status = texture_load(&t, path, where, RT_WRAP_REPEAT, TEXTURE_SRGB, ml->err);
-        if (status != RT_OK)
-            return status;
-    }
-    text_format(t.name, sizeof t.name, "%s", file);
-    int index = rt_scene_add_texture(ml->scene, &t);
-    if (index < 0)
-        return mesh_fail(ml->err, RT_ERR_NOMEM, ml->name, " more than %d textures", RT_MAX_TEXTURES);
-    *texture = index + 1;
-    return RT_OK;
+    if (embedded && embedded->mHeight == 0)
+        return texture_load_memory(ml->scene, embedded->pcData, embedded->mWidth, where, file,
+                                   RT_WRAP_REPEAT, TEXTURE_SRGB, texture, ml->err);
+    if (!ml->directory_of)
+        return mesh_fail(ml->err, RT_ERR_INVALID, where, " a file beside a mesh read from memory");
+    char *path = input_file_join(ml->directory_of, file);
+    if (!path)
+        return mesh_fail(ml->err, RT_ERR_NOMEM, where, " out of memory");
+    rt_status status = texture_load_file(ml->scene, path, where, file, RT_WRAP_REPEAT, TEXTURE_SRGB,
+                                         texture, ml->err);
+    free(path);
+    return status;
 }
 
 /* The scene material for the file's material `index`: its diffuse colour
@@ -358,9 +346,9 @@ fail:
 }
 
 static rt_status convert_scene(rt_scene *scene, const struct aiScene *ai, const char *name,
-                               const char *directory, const rt_mesh_options *options, rt_error *err)
+                               const char *directory_of, const rt_mesh_options *options, rt_error *err)
 {
-    mesh_loader ml = {scene, name, directory, ai, options,
+    mesh_loader ml = {scene, name, directory_of, ai, options,
                       malloc(sizeof(int) * (ai->mNumMaterials + 1)), err};
     if (!ml.materials)
         return mesh_fail(err, RT_ERR_NOMEM, name, " out of memory");
@@ -387,8 +375,10 @@ static bool has_extension(const char *name, const char *ext)
     return true;
 }
 
+/* Checks the content against the format; for PLY *canonical gets the file
+ * assimp reads instead (ply_check.c), else NULL. */
 static rt_status precheck(const char *data, size_t size, const char *hint, const char *name,
-                          rt_error *err)
+                          char **canonical, size_t *canonical_size, rt_error *err)
 {
     /* The content must match the format: assimp would otherwise try every
      * reader on it, the lenient ones included (a PLY without end_header
@@ -396,6 +386,7 @@ static rt_status precheck(const char *data, size_t size, const char *hint, const
     char problem[300];
     bool ok = true;
     size_t lead = 0;
+    *canonical = NULL;
     while (lead < size && (data[lead] == ' ' || data[lead] == '\t' || data[lead] == '\r' || data[lead] == '\n'))
         lead++;
     bool is_ply = size >= 3 && memcmp(data, "ply", 3) == 0;
@@ -404,7 +395,9 @@ static rt_status precheck(const char *data, size_t size, const char *hint, const
         if (is_ply)
             text_format(problem, sizeof problem, "a PLY file, not OBJ");
     } else if (strcmp(hint, "ply") == 0) {
-        ok = is_ply && mesh_check_ply(data, size, problem, sizeof problem);
+        if (is_ply)
+            *canonical = mesh_ply_canonical(data, size, canonical_size, problem, sizeof problem);
+        ok = *canonical != NULL;
         if (!is_ply)
             text_format(problem, sizeof problem, "not a PLY file (no \"ply\" signature)");
     } else if (strcmp(hint, "glb") == 0) {
@@ -419,53 +412,163 @@ static rt_status precheck(const char *data, size_t size, const char *hint, const
     return RT_OK;
 }
 
-rt_status mesh_load_memory(rt_scene *scene, const void *data, size_t size, const char *hint,
-                           const char *name, const rt_mesh_options *options, rt_error *err)
+/* ------------------------------------------------------------ assimp's files */
+
+/* assimp opens the mesh file and the files beside it (an OBJ's MTL, a
+ * glTF's buffers) through these callbacks: the mesh file is the checked
+ * bytes in memory (no second open, no race with the check), every other
+ * file goes through input_file (regular files only, bounded) and is
+ * recorded among the scene's inputs. */
+typedef struct mesh_files {
+    const char *main_name; /* the name assimp is given for the mesh file */
+    const char *data;      /* its checked (for PLY, canonical) bytes */
+    size_t size;
+    bool side_files;       /* false: from memory, nothing beside it */
+    rt_scene *scene;
+    rt_status side_status; /* the first refused side file other than a missing one */
+    rt_error side_err;
+} mesh_files;
+
+typedef struct memory_file {
+    const char *data;
+    size_t size, at;
+    input_file owned; /* a side file's bytes */
+} memory_file;
+
+static memory_file *memory_of(struct aiFile *f) { return (memory_file *)(void *)f->UserData; }
+
+static size_t memory_read(struct aiFile *f, char *buffer, size_t size, size_t count)
+{
+    memory_file *m = memory_of(f);
+    if (size == 0)
+        return 0;
+    size_t items = (m->size - m->at) / size;
+    items = items < count ? items : count;
+    memcpy(buffer, m->data + m->at, items * size);
+    m->at += items * size;
+    return items;
+}
+
+static size_t memory_write(struct aiFile *f, const char *buffer, size_t size, size_t count)
+{
+    (void)f, (void)buffer, (void)size, (void)count;
+    return 0;
+}
+
+static size_t memory_tell(struct aiFile *f) { return memory_of(f)->at; }
+
+static size_t memory_size(struct aiFile *f) { return memory_of(f)->size; }
+
+static void memory_flush(struct aiFile *f) { (void)f; }
+
+static enum aiReturn memory_seek(struct aiFile *f, size_t offset, enum aiOrigin origin)
+{
+    memory_file *m = memory_of(f);
+    /* The offset is a size_t: a step back arrives as its two's complement,
+     * and the unsigned sum wraps to the right place. */
+    size_t base = origin == aiOrigin_SET ? 0 : origin == aiOrigin_CUR ? m->at : m->size;
+    size_t to = base + offset;
+    if (to > m->size)
+        return aiReturn_FAILURE;
+    m->at = to;
+    return aiReturn_SUCCESS;
+}
+
+static struct aiFile *memory_open(const char *data, size_t size, input_file *owned)
+{
+    memory_file *m = calloc(1, sizeof *m);
+    struct aiFile *f = calloc(1, sizeof *f);
+    if (!m || !f) {
+        free(m);
+        free(f);
+        return NULL;
+    }
+    m->data = data, m->size = size;
+    if (owned)
+        m->owned = *owned;
+    *f = (struct aiFile){memory_read, memory_write, memory_tell, memory_size, memory_seek, memory_flush,
+                         (aiUserData)(void *)m};
+    return f;
+}
+
+static struct aiFile *files_open(struct aiFileIO *io, const char *name, const char *mode)
+{
+    mesh_files *files = (mesh_files *)(void *)io->UserData;
+    if (strchr(mode, 'w') || strchr(mode, 'a') || strchr(mode, '+'))
+        return NULL;
+    if (strcmp(name, files->main_name) == 0)
+        return memory_open(files->data, files->size, NULL);
+    if (!files->side_files)
+        return NULL;
+    input_file side;
+    rt_error err;
+    int err_no;
+    rt_status status = input_file_read(&side, name, MAX_MESH_FILE_BYTES, &err, &err_no);
+    if (status == RT_OK && !scene_record_input(files->scene, side.device, side.inode))
+        status = RT_ERR_NOMEM, text_format(err.message, RT_ERROR_SIZE, "%s: out of memory", name);
+    if (status != RT_OK) {
+        /* assimp looks for files that need not be there; a missing one is
+         * its business, a FIFO or a device is refused. */
+        if (err_no != ENOENT && files->side_status == RT_OK)
+            files->side_status = status, files->side_err = err;
+        input_file_free(&side);
+        return NULL;
+    }
+    struct aiFile *f = memory_open((const char *)side.data, side.size, &side);
+    if (!f)
+        input_file_free(&side);
+    return f;
+}
+
+static void files_close(struct aiFileIO *io, struct aiFile *f)
+{
+    (void)io;
+    if (!f)
+        return;
+    memory_file *m = memory_of(f);
+    input_file_free(&m->owned);
+    free(m);
+    free(f);
+}
+
+/* Checks the mesh file's bytes, has assimp read them (and the files beside
+ * `path` when it is not NULL) and converts the result into the scene. */
+static rt_status import_checked(rt_scene *scene, const char *data, size_t size, const char *hint,
+                                const char *name, const char *path, const rt_mesh_options *options,
+                                rt_error *err)
 {
     if (size == 0)
         return mesh_fail(err, RT_ERR_INVALID, name, " the file is empty");
     if (size > (size_t)MAX_MESH_FILE_BYTES)
         return mesh_fail(err, RT_ERR_NOMEM, name, " more than %ld bytes", MAX_MESH_FILE_BYTES);
-    rt_status status = precheck(data, size, hint, name, err);
+    char *canonical;
+    size_t canonical_size = 0;
+    rt_status status = precheck(data, size, hint, name, &canonical, &canonical_size, err);
     if (status != RT_OK)
         return status;
-    const struct aiScene *ai = aiImportFileFromMemory(data, (unsigned)size,
-                                                      import_flags(options->normals), hint);
+    /* From memory, assimp picks the reader by this name's extension. */
+    char memory_name[16];
+    text_format(memory_name, sizeof memory_name, "mesh.%s", hint);
+    mesh_files files = {path ? path : memory_name, canonical ? canonical : data,
+                        canonical ? canonical_size : size, path != NULL, scene, RT_OK, {{0}}};
+    struct aiFileIO io = {files_open, files_close, (aiUserData)(void *)&files};
+    const struct aiScene *ai = aiImportFileEx(files.main_name, import_flags(options->normals), &io);
+    free(canonical);
+    if (files.side_status != RT_OK) {
+        aiReleaseImport(ai);
+        return mesh_fail(err, files.side_status, name, " %s", files.side_err.message);
+    }
     if (!ai)
         return mesh_fail(err, RT_ERR_PARSE, name, " %s", aiGetErrorString());
-    status = convert_scene(scene, ai, name, "", options, err);
+    status = convert_scene(scene, ai, name, path, options, err);
     aiReleaseImport(ai);
     return status;
 }
 
-/* Reads a whole file (for the pre-checks); NULL with err filled. */
-static char *read_file(const char *path, size_t *size, rt_error *err)
+rt_status mesh_load_memory(rt_scene *scene, const void *data, size_t size, const char *hint,
+                           const char *name, const rt_mesh_options *options, rt_error *err)
 {
-    FILE *file = fopen(path, "rb");
-    if (!file) {
-        mesh_fail(err, RT_ERR_IO, path, " cannot open: %s", strerror(errno));
-        return NULL;
-    }
-    long length = -1;
-    if (fseek(file, 0, SEEK_END) == 0)
-        length = ftell(file);
-    if (length < 0 || fseek(file, 0, SEEK_SET) != 0 || length > MAX_MESH_FILE_BYTES) {
-        mesh_fail(err, RT_ERR_IO, path, length > MAX_MESH_FILE_BYTES ? " larger than 1 GiB"
-                                                                      : " cannot read: not a regular file");
-        fclose(file);
-        return NULL;
-    }
-    char *data = malloc((size_t)length + 1);
-    if (!data || fread(data, 1, (size_t)length, file) != (size_t)length) {
-        mesh_fail(err, data ? RT_ERR_IO : RT_ERR_NOMEM, path, data ? " cannot read" : " out of memory");
-        free(data);
-        fclose(file);
-        return NULL;
-    }
-    fclose(file);
-    data[length] = '\0';
-    *size = (size_t)length;
-    return data;
+    return import_checked(scene, data, size, hint, name, NULL, options, err);
 }
 
 rt_status rt_scene_load_mesh(rt_scene *scene, const char *path, const rt_mesh_options *options,
@@ -478,25 +581,14 @@ rt_status rt_scene_load_mesh(rt_scene *scene, const char *path, const rt_mesh_op
     if (!hint)
         return mesh_fail(err, RT_ERR_INVALID, path,
                          " unknown mesh format (expected .obj, .ply, .gltf or .glb)");
-    size_t size = 0;
-    char *data = read_file(path, &size, err);
-    if (!data)
-        return RT_ERR_IO;
-    rt_status status = size == 0 ? mesh_fail(err, RT_ERR_INVALID, path, " the file is empty")
-                                 : precheck(data, size, hint, path, err);
-    free(data);
+    input_file file;
+    rt_status status = input_file_read(&file, path, MAX_MESH_FILE_BYTES, err, NULL);
     if (status != RT_OK)
         return status;
-    /* From the path, not from memory, so that MTL files, .bin buffers and
-     * textures next to it resolve. */
-    const struct aiScene *ai = aiImportFile(path, import_flags(options->normals));
-    if (!ai)
-        return mesh_fail(err, RT_ERR_PARSE, path, " %s", aiGetErrorString());
-    char directory[1024] = "";
-    const char *slash = strrchr(path, '/');
-    if (slash)
-        text_format(directory, sizeof directory, "%.*s/", (int)(slash - path), path);
-    status = convert_scene(scene, ai, path, directory, options, err);
-    aiReleaseImport(ai);
+    if (!scene_record_input(scene, file.device, file.inode))
+        status = mesh_fail(err, RT_ERR_NOMEM, path, " out of memory");
+    else
+        status = import_checked(scene, (const char *)file.data, file.size, hint, path, path, options, err);
+    input_file_free(&file);
     return status;
 }

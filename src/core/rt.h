@@ -133,11 +133,20 @@ typedef struct rt_texture {
     float *texels;           /* 3 per texel */
     int width, height;
     rt_wrap wrap;
+    /* The decoded file (stat identity) and its colour encoding, so that
+     * every material naming the file shares one decode; `borrowed` texels
+     * belong to an earlier texture of the scene (same file, other wrap). */
+    uint64_t device, inode;
+    int encoding;
+    bool borrowed;
 } rt_texture;
 
 #define RT_MAX_TRIANGLES (64 * 1024 * 1024)
 #define RT_MAX_TEXTURES 4096
 #define RT_MAX_TEXTURE_SIDE 16384
+/* The decoded texels of all a scene's textures together (3 floats a texel):
+ * 4 GiB, a 16384² texture and a third. */
+#define RT_TEXTURE_BUDGET_BYTES (4ULL * 1024 * 1024 * 1024)
 
 typedef struct rt_point_light {
     rt_vec3 position;
@@ -210,6 +219,14 @@ typedef struct rt_scene {
     int mesh_count;
     rt_texture *textures;
     int texture_count;
+    size_t texture_bytes; /* decoded texels, within RT_TEXTURE_BUDGET_BYTES */
+
+    /* Every file the load read (scene, meshes and the files beside them,
+     * textures), by stat device and inode: rt_scene_uses_file. */
+    struct rt_input_file {
+        uint64_t device, inode;
+    } *inputs;
+    int input_count;
 } rt_scene;
 
 /* Fills *scene with defaults (the lecture's camera, 512×512, direct
@@ -238,6 +255,11 @@ int rt_scene_add_triangle(rt_scene *scene, const rt_triangle *triangle);
  * failure (they are freed then). */
 int rt_scene_add_mesh(rt_scene *scene, const rt_mesh *mesh);
 int rt_scene_add_texture(rt_scene *scene, const rt_texture *texture);
+
+/* True when `path` names (by stat device and inode, so through any link
+ * or spelling) the scene file or a mesh, a file beside one, or a texture
+ * that the load read; false when it names none or cannot be stat'ed. */
+bool rt_scene_uses_file(const rt_scene *scene, const char *path);
 
 /* Total triangles: single ones plus those of every mesh. */
 size_t rt_scene_triangle_total(const rt_scene *scene);

@@ -2,9 +2,11 @@
  * spheres, planes, triangles, meshes, textures, lights) and their owner's
  * init, add and free. What the integrators ask of a scene is in
  * scene_geometry.c. */
+#include <limits.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "internal/input_file.h"
 #include "internal/scene.h"
 
 void rt_scene_init(rt_scene *scene)
@@ -51,8 +53,10 @@ void rt_scene_free(rt_scene *scene)
         mesh_arrays_free(&scene->meshes[i]);
     free(scene->meshes);
     for (int i = 0; i < scene->texture_count; i++)
-        free(scene->textures[i].texels);
+        if (!scene->textures[i].borrowed)
+            free(scene->textures[i].texels);
     free(scene->textures);
+    free(scene->inputs);
     rt_scene_init(scene);
 }
 
@@ -131,12 +135,39 @@ int rt_scene_add_texture(rt_scene *scene, const rt_texture *texture)
 {
     void *grown = grow(scene->textures, scene->texture_count, sizeof *scene->textures, RT_MAX_TEXTURES);
     if (!grown) {
-        free(texture->texels);
+        if (!texture->borrowed)
+            free(texture->texels);
         return -1;
     }
     scene->textures = grown;
     scene->textures[scene->texture_count] = *texture;
     return scene->texture_count++;
+}
+
+bool scene_record_input(rt_scene *scene, uint64_t device, uint64_t inode)
+{
+    if (scene_has_input(scene, device, inode))
+        return true;
+    void *grown = grow(scene->inputs, scene->input_count, sizeof *scene->inputs, INT_MAX / 2);
+    if (!grown)
+        return false;
+    scene->inputs = grown;
+    scene->inputs[scene->input_count++] = (struct rt_input_file){device, inode};
+    return true;
+}
+
+bool scene_has_input(const rt_scene *scene, uint64_t device, uint64_t inode)
+{
+    for (int i = 0; i < scene->input_count; i++)
+        if (scene->inputs[i].device == device && scene->inputs[i].inode == inode)
+            return true;
+    return false;
+}
+
+bool rt_scene_uses_file(const rt_scene *scene, const char *path)
+{
+    uint64_t device, inode;
+    return input_file_identity(path, &device, &inode) && scene_has_input(scene, device, inode);
 }
 
 int rt_scene_find_material(const rt_scene *scene, const char *name)

@@ -14,6 +14,7 @@
 
 #include <cJSON.h>
 
+#include "internal/input_file.h"
 #include "internal/scene_load.h"
 #include "internal/vec3.h"
 #include "internal/text.h"
@@ -123,20 +124,14 @@ static rt_status load_material_texture(loader *ld, const cJSON *parent, const ch
     }
     if (!file || !file[0])
         return json_fail(ld, RT_ERR_INVALID, path, "expected a non-empty file name");
-    char full[1024], where[RT_ERROR_SIZE];
-    scene_relative(ld, file, full, sizeof full);
+    char *full = scene_relative_path(ld, file), where[RT_ERROR_SIZE];
     text_format(where, sizeof where, "%s: %s: %s", ld->name, path, file);
-    rt_texture t;
-    rt_status status =
-        texture_load(&t, full, where, (rt_wrap)wrap, (texture_encoding)encoding, ld->err);
-    if (status != RT_OK)
-        return status;
-    text_format(t.name, sizeof t.name, "%s", file);
-    int index = rt_scene_add_texture(ld->scene, &t);
-    if (index < 0)
-        return json_fail(ld, RT_ERR_NOMEM, path, "more than %d textures", RT_MAX_TEXTURES);
-    *texture = index + 1;
-    return RT_OK;
+    if (!full)
+        return json_fail(ld, RT_ERR_NOMEM, path, "out of memory");
+    rt_status status = texture_load_file(ld->scene, full, where, file, (rt_wrap)wrap,
+                                         (texture_encoding)encoding, texture, ld->err);
+    free(full);
+    return status;
 }
 
 static rt_status load_material(loader *ld, const cJSON *item, const char *path)
@@ -463,51 +458,21 @@ rt_status rt_scene_load_string(rt_scene *scene, const char *json, size_t length,
 rt_status rt_scene_load_file(rt_scene *scene, const char *path, rt_error *err)
 {
     rt_scene_init(scene);
-    FILE *file = fopen(path, "rb");
-    if (!file) {
-        text_format(err->message, RT_ERROR_SIZE, "%s: cannot open: %s", path, strerror(errno));
-        return RT_ERR_IO;
-    }
-    char *text = NULL;
-    long size = -1;
-    struct stat info;
-    /* A directory opens and "seeks" on Linux, to a size of LONG_MAX. */
-    bool regular = fstat(fileno(file), &info) == 0 && S_ISREG(info.st_mode);
-    if (regular && fseek(file, 0, SEEK_END) == 0)
-        size = ftell(file);
-    if (size < 0 || fseek(file, 0, SEEK_SET) != 0) {
-        text_format(err->message, RT_ERROR_SIZE, "%s: cannot read: not a regular file", path);
-        fclose(file);
-        return RT_ERR_IO;
-    }
-    if (size > MAX_SCENE_FILE_BYTES) {
-        text_format(err->message, RT_ERROR_SIZE, "%s: %ld bytes, more than the limit of %ld", path,
-                    size, MAX_SCENE_FILE_BYTES);
-        fclose(file);
-        return RT_ERR_NOMEM;
-    }
-    text = malloc((size_t)size + 1);
-    if (!text) {
-        fclose(file);
-        text_format(err->message, RT_ERROR_SIZE, "%s: out of memory", path);
-        return RT_ERR_NOMEM;
-    }
-    size_t got = fread(text, 1, (size_t)size, file);
-    bool read_error = ferror(file);
-    fclose(file);
-    if (read_error || got != (size_t)size) {
-        free(text);
-        text_format(err->message, RT_ERROR_SIZE, "%s: cannot read: %s", path,
-                    read_error ? strerror(errno) : "short read");
-        return RT_ERR_IO;
-    }
-    text[got] = '\0';
-    if (got == 0) {
-        free(text);
+    input_file file;
+    rt_status status = input_file_read(&file, path, MAX_SCENE_FILE_BYTES, err, NULL);
+    if (status != RT_OK)
+        return status;
+    if (file.size == 0) {
+        input_file_free(&file);
         text_format(err->message, RT_ERROR_SIZE, "%s: the file is empty", path);
         return RT_ERR_PARSE;
     }
-    rt_status status = rt_scene_load_string(scene, text, got, path, err);
-    free(text);
+    status = rt_scene_load_string(scene, (const char *)file.data, file.size, path, err);
+    if (status == RT_OK && !scene_record_input(scene, file.device, file.inode)) {
+        rt_scene_free(scene);
+        text_format(err->message, RT_ERROR_SIZE, "%s: out of memory", path);
+        status = RT_ERR_NOMEM;
+    }
+    input_file_free(&file);
     return status;
 }

@@ -3,8 +3,10 @@
  * each checked where it is read. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
+#include "internal/input_file.h"
 #include "internal/mesh.h"
 #include "internal/scene_load.h"
 #include "internal/text.h"
@@ -18,14 +20,9 @@ rt_status add_sphere(loader *ld, const char *path, rt_vec3 center, double radius
     return RT_OK;
 }
 
-/* A path in the scene file, relative to the scene file's directory. */
-void scene_relative(const loader *ld, const char *file, char *out, size_t size)
+char *scene_relative_path(const loader *ld, const char *file)
 {
-    const char *slash = strrchr(ld->name, '/');
-    if (file[0] == '/' || !slash)
-        text_format(out, size, "%s", file);
-    else
-        text_format(out, size, "%.*s/%s", (int)(slash - ld->name), ld->name, file);
+    return input_file_join(ld->name, file);
 }
 
 static rt_status load_sphere_object(loader *ld, const cJSON *item, const char *path)
@@ -137,10 +134,12 @@ static rt_status load_mesh(loader *ld, const cJSON *item, const char *path)
         CHECK(json_read_bool(ld, item, path, "smooth_normals", &smooth));
         options.normals = smooth ? RT_NORMALS_SMOOTH : RT_NORMALS_FLAT;
     }
-    char full[1024];
-    scene_relative(ld, file, full, sizeof full);
+    char *full = scene_relative_path(ld, file);
+    if (!full)
+        return json_fail(ld, RT_ERR_NOMEM, path, "out of memory");
     rt_error mesh_err;
     rt_status status = rt_scene_load_mesh(ld->scene, full, &options, &mesh_err);
+    free(full);
     if (status != RT_OK) {
         char where[PATH_SIZE];
         json_child_path(where, path, "file");

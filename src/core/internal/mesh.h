@@ -25,6 +25,15 @@ bool mesh_check(const rt_mesh *m, char *problem, size_t size);
 bool mesh_check_obj(const char *data, size_t size, char *problem, size_t problem_size);
 bool mesh_check_ply(const char *data, size_t size, char *problem, size_t problem_size);
 
+/* The PLY file that assimp is given in place of `data` (ply_check.c): the
+ * header rewritten from what was parsed, each ASCII row on its own line,
+ * a binary body cut to exactly what the header declares; after a full walk
+ * of the body against the header. Allocated (free it), *out_size its
+ * length; NULL with the problem written when the file is not what its
+ * header says. mesh_check_ply is the same check without the result. */
+char *mesh_ply_canonical(const char *data, size_t size, size_t *out_size, char *problem,
+                         size_t problem_size);
+
 /* Loads a mesh from memory (the fuzz target's entry): `hint` is the format's
  * extension ("obj", "ply", "gltf", "glb"); `name` names it in messages. */
 rt_status mesh_load_memory(rt_scene *scene, const void *data, size_t size, const char *hint,

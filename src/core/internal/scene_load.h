@@ -78,7 +78,9 @@ rt_status json_read_triple(loader *ld, const cJSON *parent, const char *path, co
 
 /* scene_load_objects.c, and what it needs of scene_load.c. */
 rt_status add_sphere(loader *ld, const char *path, rt_vec3 center, double radius, int material);
-void scene_relative(const loader *ld, const char *file, char *out, size_t size);
+/* A file named in the scene, relative to the scene file's directory; never
+ * cut short: allocated (free it), NULL when out of memory. */
+char *scene_relative_path(const loader *ld, const char *file);
 rt_status load_object(loader *ld, const cJSON *item, const char *path);
 rt_status material_reference(loader *ld, const cJSON *object, const char *path, int *out);
 

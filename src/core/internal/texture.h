@@ -4,6 +4,7 @@
 #define RT_TEXTURE_H
 
 #include <stdbool.h>
+#include <stddef.h>
 
 #include "vec3.h"
 
@@ -13,10 +14,27 @@ typedef enum texture_encoding {
     TEXTURE_LINEAR    /* data, not colour */
 } texture_encoding;
 
-/* Decodes an image file to linear RGB; `name` is what messages and the
- * texture's name show. On error fills err with "name: problem". */
-rt_status texture_load(rt_texture *out, const char *path, const char *name, rt_wrap wrap,
-                       texture_encoding encoding, rt_error *err);
+/* A texture file's bytes are read whole through input_file up to this. */
+#define TEXTURE_MAX_FILE_BYTES (1024u * 1024 * 1024)
+
+/* Decodes the image file at `path` (PNG, JPEG, BMP, TGA, ... through
+ * stb_image) to linear RGB and adds it to the scene, *texture = 1 + its
+ * index. A file already decoded with this encoding is not decoded again:
+ * the same texture, or its texels shared under another wrap. Before any
+ * allocation the header's size is checked against RT_MAX_TEXTURE_SIDE,
+ * against the bytes the file holds (all of them for uncompressed formats,
+ * 1/TEXTURE_MAX_COMPRESSION for compressed ones) and against what is left
+ * of RT_TEXTURE_BUDGET_BYTES. `where` starts every message ("where:
+ * problem"); `label` becomes the texture's name. Records the file among
+ * the scene's inputs. */
+rt_status texture_load_file(rt_scene *scene, const char *path, const char *where, const char *label,
+                            rt_wrap wrap, texture_encoding encoding, int *texture, rt_error *err);
+
+/* The same for an image held in memory (a mesh file's embedded texture):
+ * the same checks, no sharing. */
+rt_status texture_load_memory(rt_scene *scene, const void *data, size_t size, const char *where,
+                              const char *label, rt_wrap wrap, texture_encoding encoding,
+                              int *texture, rt_error *err);
 
 /* Same, from 8-bit RGB texels (row 0 at the top); for tests and
  * generated textures. */
