@@ -232,6 +232,8 @@ bench-refs: deps-bench all $(BENCH_BIN)
 	bench/refs.sh $(BUILD)
 
 FUZZ_TIME ?= 60
+# A mesh input that takes this long (s) is a loop: the largest seed loads in ms.
+FUZZ_MESH_TIMEOUT ?= 3
 CORE_HEADERS := $(wildcard src/core/*.h src/core/internal/*.h)
 $(BUILD)/fuzz/fuzz_scene_load: tests/fuzz/fuzz_scene_load.c $(CORE_SRC) $(BUILD)/obj/gen/default_scene.c $(CORE_HEADERS)
 	@mkdir -p $(@D)
@@ -246,7 +248,7 @@ fuzz-mesh: deps-test $(BUILD)/fuzz/fuzz_mesh_load
 	@mkdir -p $(BUILD)/fuzz/mesh-corpus
 	@cp tests/scenes/geometry/fuzz-seed-* $(BUILD)/fuzz/mesh-corpus/
 	LSAN_OPTIONS=suppressions=tests/fuzz/assimp.supp \
-	  $(BUILD)/fuzz/fuzz_mesh_load -max_total_time=$(FUZZ_TIME) -max_len=4096 -timeout=10 $(BUILD)/fuzz/mesh-corpus
+	  $(BUILD)/fuzz/fuzz_mesh_load -max_total_time=$(FUZZ_TIME) -max_len=4096 -timeout=$(FUZZ_MESH_TIMEOUT) $(BUILD)/fuzz/mesh-corpus
 
 fuzz: deps-test $(BUILD)/fuzz/fuzz_scene_load
 	@mkdir -p $(BUILD)/fuzz/corpus

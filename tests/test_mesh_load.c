@@ -302,3 +302,80 @@ Test(mesh_load, obj_mtl_colours_become_materials, .init = make_dir, .fini = remo
     cr_expect_float_eq(m->albedo.z, 0.2, 1e-6);
     rt_scene_free(&scene);
 }
+
+/* assimp reads our rewrite of a PLY file, never the file: our header lines,
+ * one ASCII row a line with single spaces, comments dropped. */
+Test(mesh_load, ply_is_rewritten_canonically)
+{
+    const char *in = "ply\r\nformat ascii 1.0\r\ncomment made by hand\r\nelement vertex 2\r\n"
+                     "property\tfloat x\r\nproperty float y\r\nelement face 1\r\n"
+                     "property list uchar int vertex_indices\r\nend_header\r\n"
+                     "  1.5\t-2e3 0\v.5\f\n3 0\n1 1\n";
+    char problem[200] = "";
+    size_t n = 0;
+    char *out = mesh_ply_canonical(in, strlen(in), &n, problem, sizeof problem);
+    cr_assert(out, "%s", problem);
+    const char *want = "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                       "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                       "1.5 -2e3\n0 .5\n3 0 1 1\n";
+    cr_expect_eq(n, strlen(want));
+    cr_expect(n == strlen(want) && memcmp(out, want, n) == 0, "got \"%.*s\"", (int)n, out);
+    free(out);
+
+    /* Binary: exactly the bytes the header declares. */
+    const char header[] = "ply\nformat binary_big_endian 1.0\nelement face 1\n"
+                          "property list ushort uchar i\nend_header\n";
+    char binary[sizeof header + 8];
+    memcpy(binary, header, sizeof header - 1);
+    memcpy(binary + sizeof header - 1, "\0\3abc", 5);
+    out = mesh_ply_canonical(binary, sizeof header - 1 + 5, &n, problem, sizeof problem);
+    cr_assert(out, "%s", problem);
+    cr_expect_eq(n, sizeof header - 1 + 5);
+    cr_expect(memcmp(out, binary, n) == 0);
+    free(out);
+}
+
+/* What the rewrite refuses: each a file whose structure assimp could read
+ * otherwise than its header says. */
+Test(mesh_load, ply_bodies_must_be_what_the_header_says)
+{
+    static const struct {
+        const char *text;
+        size_t size; /* 0: strlen */
+        const char *expect;
+    } cases[] = {
+        {"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\v1\n", 0,
+         "5: a control or non-ASCII byte in the header"},
+        {"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header junk\n1\n", 0,
+         "5: not a PLY header line"},
+        {"ply\nformat ascii 1.0\nelement vertex 1\nelement face 1\nproperty float x\nend_header\n1\n", 0,
+         "3: element \"vertex\" has no properties"},
+        {"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n0x1p3\n", 0,
+         "6: \"0x1p3\" is not a number"},
+        {"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\ninf\n", 0,
+         "6: \"inf\" is not a number"},
+        {"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n2\n", 0,
+         "7: data after the last element"},
+        {"ply\nformat ascii 1.0\nelement f 1\nproperty list float int i\nend_header\n1 1\n", 0,
+         "4: a list count must have an integer type"},
+        {"ply\nformat binary_little_endian 1.0\nelement v 1\nproperty uchar x\nend_header\n\1\2", 0,
+         "1 bytes of data after the last element"},
+        {"ply\nformat binary_little_endian 1.0\nelement f 1\nproperty list uchar uchar i\nend_header\n"
+         "\5\1\2",
+         0, "the data ends inside \"f\" element 1 of 1"},
+        {"ply\nformat binary_little_endian 1.0\nelement f 1\nproperty list char uchar i\nend_header\n"
+         "\377",
+         0, "bad list length -1"},
+        {"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n", 0, "no end_header line"},
+        {"ply\nelement vertex 1\nproperty float x\nend_header\n1\n", 0, "no format line"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char problem[200] = "";
+        size_t size = cases[i].size ? cases[i].size : strlen(cases[i].text), n;
+        char *out = mesh_ply_canonical(cases[i].text, size, &n, problem, sizeof problem);
+        cr_expect_null(out, "case %zu accepted", i);
+        free(out);
+        cr_expect(strstr(problem, cases[i].expect) != NULL, "case %zu: \"%s\", expected \"%s\"", i,
+                  problem, cases[i].expect);
+    }
+}

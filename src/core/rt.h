@@ -127,10 +127,12 @@ typedef enum rt_wrap {
     RT_WRAP_MIRROR  /* tile, flipping every other copy */
 } rt_wrap;
 
-/* An image texture, decoded to linear RGB floats, row 0 at the top. */
+/* An image texture: 8-bit RGB texels as the file holds them (row 0 at the
+ * top) and the table that turns a byte into its linear value. */
 typedef struct rt_texture {
     char name[RT_NAME_SIZE]; /* file name, for messages */
-    float *texels;           /* 3 per texel */
+    unsigned char *texels;   /* 3 per texel */
+    float decode[256];       /* byte → linear, by the texture's encoding */
     int width, height;
     rt_wrap wrap;
     /* The decoded file (stat identity) and its colour encoding, so that
@@ -144,8 +146,8 @@ typedef struct rt_texture {
 #define RT_MAX_TRIANGLES (64 * 1024 * 1024)
 #define RT_MAX_TEXTURES 4096
 #define RT_MAX_TEXTURE_SIDE 16384
-/* The decoded texels of all a scene's textures together (3 floats a texel):
- * 4 GiB, a 16384² texture and a third. */
+/* The decoded texels of all a scene's textures together (3 bytes a texel):
+ * 4 GiB, five textures of 16384² (805 MB each). */
 #define RT_TEXTURE_BUDGET_BYTES (4ULL * 1024 * 1024 * 1024)
 
 typedef struct rt_point_light {

@@ -1,6 +1,8 @@
-/* texture.c — image textures: decoding (stb_image) to linear floats once at
- * load, so lookups are four texel reads and a blend; the wrap modes; and
- * the textured material of a hit. */
+/* texture.c — image textures: decoding (stb_image) once per file at load,
+ * after checking what the header claims against the file and the scene's
+ * budget; texels kept as the file's bytes (a quarter of floats' memory)
+ * with a 256-entry table to linear, so lookups are four texel reads, twelve
+ * table reads and a blend; the wrap modes; the textured material of a hit. */
 #include <limits.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -27,21 +29,25 @@ double texture_decode(unsigned char value, texture_encoding encoding)
     return c;
 }
 
+static void fill_decode_table(rt_texture *t, texture_encoding encoding)
+{
+    for (int i = 0; i < 256; i++)
+        t->decode[i] = (float)texture_decode((unsigned char)i, encoding);
+    t->encoding = (int)encoding;
+}
+
 rt_status texture_from_rgb8(rt_texture *out, const unsigned char *rgb, int width, int height,
                             rt_wrap wrap, texture_encoding encoding)
 {
     memset(out, 0, sizeof *out);
     if (width < 1 || height < 1 || width > RT_MAX_TEXTURE_SIDE || height > RT_MAX_TEXTURE_SIDE)
         return RT_ERR_INVALID;
-    float table[256];
-    for (int i = 0; i < 256; i++)
-        table[i] = (float)texture_decode((unsigned char)i, encoding);
     size_t n = (size_t)width * (size_t)height * 3;
-    out->texels = malloc(sizeof(float) * n);
+    out->texels = malloc(n);
     if (!out->texels)
         return RT_ERR_NOMEM;
-    for (size_t i = 0; i < n; i++)
-        out->texels[i] = table[rgb[i]];
+    memcpy(out->texels, rgb, n);
+    fill_decode_table(out, encoding);
     out->width = width;
     out->height = height;
     out->wrap = wrap;
@@ -150,8 +156,6 @@ static bool claimed_size(const unsigned char *d, size_t n, image_kind kind, int 
     return false;
 }
 
-static const double MIB = 1024.0 * 1024.0;
-
 /* Decodes an image in memory after checking its claimed size against the
  * side limit, the bytes it holds and what is left of the scene's budget. */
 static rt_status decode_checked(const rt_scene *scene, const unsigned char *data, size_t size,
@@ -179,24 +183,31 @@ static rt_status decode_checked(const rt_scene *scene, const unsigned char *data
                     where, image_kind_name(kind), w, h, size, ceil(least));
         return RT_ERR_INVALID;
     }
-    size_t bytes = (size_t)w * (size_t)h * 3 * sizeof(float);
+    size_t bytes = (size_t)w * (size_t)h * 3;
     if (scene->texture_bytes + bytes > RT_TEXTURE_BUDGET_BYTES) {
         text_format(err->message, RT_ERROR_SIZE,
-                    "%s: a %d×%d texture needs %.0f MiB, over the texture budget of %.0f MiB "
-                    "(%.0f MiB used by the scene's other textures)",
-                    where, w, h, bytes / MIB, RT_TEXTURE_BUDGET_BYTES / MIB, scene->texture_bytes / MIB);
+                    "%s: a %d×%d texture needs %zu bytes, over the texture budget of %llu bytes "
+                    "(4 GiB, RT_TEXTURE_BUDGET_BYTES; %zu used by the scene's other textures)",
+                    where, w, h, bytes, RT_TEXTURE_BUDGET_BYTES, scene->texture_bytes);
         return RT_ERR_NOMEM;
     }
-    unsigned char *rgb = stbi_load_from_memory(data, (int)size, &w, &h, &c, 3);
-    if (!rgb)
+    /* stb_image allocates with malloc (its default STBI_MALLOC): the scene
+     * keeps its buffer as the texels and frees it with free. */
+    int got_w, got_h;
+    out->texels = stbi_load_from_memory(data, (int)size, &got_w, &got_h, &c, 3);
+    if (!out->texels)
         return decode_failure(err, where, kind);
-    rt_status status = texture_from_rgb8(out, rgb, w, h, wrap, encoding);
-    stbi_image_free(rgb);
-    if (status != RT_OK) {
-        text_format(err->message, RT_ERROR_SIZE, "%s: out of memory for %d×%d texels", where, w, h);
-        return status;
+    if (got_w != w || got_h != h) { /* the checks were made for the claimed size */
+        free(out->texels);
+        out->texels = NULL;
+        text_format(err->message, RT_ERROR_SIZE, "%s: the %s decodes to %d×%d, not the %d×%d its header claims",
+                    where, image_kind_name(kind), got_w, got_h, w, h);
+        return RT_ERR_INVALID;
     }
-    out->encoding = (int)encoding;
+    fill_decode_table(out, encoding);
+    out->width = w;
+    out->height = h;
+    out->wrap = wrap;
     return RT_OK;
 }
 
@@ -204,7 +215,7 @@ static rt_status add_to_scene(rt_scene *scene, rt_texture *t, const char *where,
                               int *texture, rt_error *err)
 {
     text_format(t->name, sizeof t->name, "%s", label);
-    size_t bytes = t->borrowed ? 0 : (size_t)t->width * (size_t)t->height * 3 * sizeof(float);
+    size_t bytes = t->borrowed ? 0 : (size_t)t->width * (size_t)t->height * 3;
     int index = rt_scene_add_texture(scene, t);
     if (index < 0) {
         text_format(err->message, RT_ERROR_SIZE, "%s: more than %d textures", where, RT_MAX_TEXTURES);
@@ -321,8 +332,9 @@ rt_vec3 texture_lookup(const rt_texture *t, double u, double v)
     rt_vec3 sum = vec3_splat(0.0);
     for (int j = 0; j < 2; j++)
         for (int i = 0; i < 2; i++) {
-            const float *c = &t->texels[3 * ((size_t)ys[j] * (size_t)t->width + (size_t)xs[i])];
-            sum = vec3_add(sum, vec3_scale(vec3(c[0], c[1], c[2]), w[j][i]));
+            const unsigned char *c = &t->texels[3 * ((size_t)ys[j] * (size_t)t->width + (size_t)xs[i])];
+            rt_vec3 texel = vec3(t->decode[c[0]], t->decode[c[1]], t->decode[c[2]]);
+            sum = vec3_add(sum, vec3_scale(texel, w[j][i]));
         }
     return sum;
 }
