@@ -371,13 +371,16 @@ static bool next_number(token_reader *r, double *value, bool *ended, char token[
     size_t n = 0;
     while (r->p + n < r->end && !is_space(r->p[n]))
         n++;
-    text_format(token, 32, "%.*s", (int)(n < 31 ? n : 31), r->p);
-    for (size_t i = 0; token[i]; i++)
-        if ((unsigned char)token[i] < 0x20 || (unsigned char)token[i] >= 0x7f)
-            token[i] = '?';
     char buffer[64];
-    if (n >= sizeof buffer || !decimal_syntax(r->p, n))
+    if (n >= sizeof buffer || !decimal_syntax(r->p, n)) {
+        text_format(token, 32, "%.*s", (int)(n < 31 ? n : 31), r->p);
+        for (size_t i = 0; token[i]; i++)
+            if ((unsigned char)token[i] < 0x20 || (unsigned char)token[i] >= 0x7f)
+                token[i] = '?';
         return false;
+    }
+    memcpy(token, r->p, n < 31 ? n : 31); /* for a bad list length */
+    token[n < 31 ? n : 31] = '\0';
     memcpy(buffer, r->p, n);
     buffer[n] = '\0';
     *start = r->p;
