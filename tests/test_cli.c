@@ -184,7 +184,7 @@ Test(cli, bad_scenes_exit_2_and_write_nothing, .init = make_scratch, .fini = rem
                      (const char *const[]){"tests/scenes/bad/no-such-file.json: cannot open",
                                            NULL});
     expect_bad_scene("tests/scenes/bad",
-                     (const char *const[]){"tests/scenes/bad: cannot read", NULL});
+                     (const char *const[]){"tests/scenes/bad: is a directory", NULL});
 }
 
 /* A failed render leaves the previous image exactly as it was. */

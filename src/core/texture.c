@@ -165,13 +165,20 @@ static rt_status decode_checked(const rt_scene *scene, const unsigned char *data
     memset(out, 0, sizeof *out);
     image_kind kind = image_kind_of(data, size);
     int w, h, c;
-    if (size > INT_MAX || !claimed_size(data, size, kind, &w, &h, &c))
-        return size > INT_MAX ? (text_format(err->message, RT_ERROR_SIZE, "%s: more than %d bytes",
-                                             where, INT_MAX),
-                                 RT_ERR_NOMEM)
-                              : decode_failure(err, where, kind);
-    if (w < 1 || h < 1 || w > RT_MAX_TEXTURE_SIDE || h > RT_MAX_TEXTURE_SIDE) {
-        text_format(err->message, RT_ERROR_SIZE, "%s: a %d×%d %s, more than the limit of %d texels per side (RT_MAX_TEXTURE_SIDE)",
+    if (size > INT_MAX) { /* stb_image takes an int */
+        text_format(err->message, RT_ERROR_SIZE, "%s: more than %d bytes", where, INT_MAX);
+        return RT_ERR_NOMEM;
+    }
+    if (!claimed_size(data, size, kind, &w, &h, &c))
+        return decode_failure(err, where, kind);
+    if (w < 1 || h < 1) {
+        text_format(err->message, RT_ERROR_SIZE, "%s: a %d×%d %s has no texels", where, w, h,
+                    image_kind_name(kind));
+        return RT_ERR_INVALID;
+    }
+    if (w > RT_MAX_TEXTURE_SIDE || h > RT_MAX_TEXTURE_SIDE) {
+        text_format(err->message, RT_ERROR_SIZE,
+                    "%s: a %d×%d %s, more than the limit of %d texels per side (RT_MAX_TEXTURE_SIDE)",
                     where, w, h, image_kind_name(kind), RT_MAX_TEXTURE_SIDE);
         return RT_ERR_NOMEM;
     }
@@ -200,8 +207,9 @@ static rt_status decode_checked(const rt_scene *scene, const unsigned char *data
     if (got_w != w || got_h != h) { /* the checks were made for the claimed size */
         free(out->texels);
         out->texels = NULL;
-        text_format(err->message, RT_ERROR_SIZE, "%s: the %s decodes to %d×%d, not the %d×%d its header claims",
-                    where, image_kind_name(kind), got_w, got_h, w, h);
+        text_format(err->message, RT_ERROR_SIZE,
+                    "%s: the %s decodes to %d×%d, not the %d×%d its header claims", where,
+                    image_kind_name(kind), got_w, got_h, w, h);
         return RT_ERR_INVALID;
     }
     fill_decode_table(out, encoding);
