@@ -379,3 +379,27 @@ Test(mesh_load, ply_bodies_must_be_what_the_header_says)
                   problem, cases[i].expect);
     }
 }
+
+/* PLY rows may share a line (the format is whitespace-separated); assimp
+ * reads one row a line and, given the file itself, made two degenerate
+ * triangles of this quad out of the wrong numbers. Through the rewrite it
+ * reads what the header says. */
+Test(mesh_load, ply_rows_sharing_a_line_load_as_the_header_says, .init = make_dir, .fini = remove_dir)
+{
+    const char *path = write_text("oneline.ply",
+                                  "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\n"
+                                  "property float y\nproperty float z\nelement face 2\n"
+                                  "property list uchar int vertex_indices\nend_header\n"
+                                  "0 0 0 1 0 0 1 1 0 0 1 0\n3 0 1 2 3 0 2 3\n");
+    rt_scene scene;
+    rt_mesh_options o = plain();
+    load_ok(path, &o, &scene);
+    cr_assert_eq(scene.mesh_count, 1);
+    const rt_mesh *m = &scene.meshes[0];
+    cr_assert_eq(m->triangle_count, 2);
+    static const float want[6][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+    for (int i = 0; i < 6; i++)
+        for (int k = 0; k < 3; k++)
+            cr_expect_eq(m->positions[3 * m->indices[i] + k], want[i][k], "corner %d axis %d", i, k);
+    rt_scene_free(&scene);
+}

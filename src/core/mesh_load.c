@@ -424,6 +424,7 @@ typedef struct mesh_files {
     const char *data;      /* its checked (for PLY, canonical) bytes */
     size_t size;
     bool side_files;       /* false: from memory, nothing beside it */
+    uint64_t device, inode; /* the mesh file's, when side_files */
     rt_scene *scene;
     rt_status side_status; /* the first refused side file other than a missing one */
     rt_error side_err;
@@ -500,6 +501,9 @@ static struct aiFile *files_open(struct aiFileIO *io, const char *name, const ch
         return memory_open(files->data, files->size, NULL);
     if (!files->side_files)
         return NULL;
+    uint64_t device, inode;
+    if (input_file_identity(name, &device, &inode) && device == files->device && inode == files->inode)
+        return memory_open(files->data, files->size, NULL); /* the mesh file by another name */
     input_file side;
     rt_error err;
     int err_no;
@@ -534,8 +538,8 @@ static void files_close(struct aiFileIO *io, struct aiFile *f)
 /* Checks the mesh file's bytes, has assimp read them (and the files beside
  * `path` when it is not NULL) and converts the result into the scene. */
 static rt_status import_checked(rt_scene *scene, const char *data, size_t size, const char *hint,
-                                const char *name, const char *path, const rt_mesh_options *options,
-                                rt_error *err)
+                                const char *name, const char *path, const input_file *file,
+                                const rt_mesh_options *options, rt_error *err)
 {
     if (size == 0)
         return mesh_fail(err, RT_ERR_INVALID, name, " the file is empty");
@@ -550,7 +554,8 @@ static rt_status import_checked(rt_scene *scene, const char *data, size_t size, 
     char memory_name[16];
     text_format(memory_name, sizeof memory_name, "mesh.%s", hint);
     mesh_files files = {path ? path : memory_name, canonical ? canonical : data,
-                        canonical ? canonical_size : size, path != NULL, scene, RT_OK, {{0}}};
+                        canonical ? canonical_size : size, path != NULL, file ? file->device : 0,
+                        file ? file->inode : 0, scene, RT_OK, {{0}}};
     struct aiFileIO io = {files_open, files_close, (aiUserData)(void *)&files};
     const struct aiScene *ai = aiImportFileEx(files.main_name, import_flags(options->normals), &io);
     free(canonical);
@@ -568,7 +573,7 @@ static rt_status import_checked(rt_scene *scene, const char *data, size_t size, 
 rt_status mesh_load_memory(rt_scene *scene, const void *data, size_t size, const char *hint,
                            const char *name, const rt_mesh_options *options, rt_error *err)
 {
-    return import_checked(scene, data, size, hint, name, NULL, options, err);
+    return import_checked(scene, data, size, hint, name, NULL, NULL, options, err);
 }
 
 rt_status rt_scene_load_mesh(rt_scene *scene, const char *path, const rt_mesh_options *options,
@@ -588,7 +593,8 @@ rt_status rt_scene_load_mesh(rt_scene *scene, const char *path, const rt_mesh_op
     if (!scene_record_input(scene, file.device, file.inode))
         status = mesh_fail(err, RT_ERR_NOMEM, path, " out of memory");
     else
-        status = import_checked(scene, (const char *)file.data, file.size, hint, path, path, options, err);
+        status = import_checked(scene, (const char *)file.data, file.size, hint, path, path, &file,
+                                options, err);
     input_file_free(&file);
     return status;
 }
