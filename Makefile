@@ -57,7 +57,7 @@ HAVE_MPI  := $(shell command -v mpicc >/dev/null 2>&1 && echo 1)
 PROGRAMS  += $(if $(HAVE_MPI),$(BUILD)/rt-mpi)
 
 .PHONY: all run test test-unit test-sanitize test-display test-window bench bench-refs fuzz \
-        fuzz-mesh bench-embree meshes \
+        fuzz-mesh fuzz-texture bench-embree meshes \
         deps deps-test deps-bench print-packages clean format FORCE
 .DEFAULT_GOAL := all
 
@@ -249,6 +249,18 @@ fuzz-mesh: deps-test $(BUILD)/fuzz/fuzz_mesh_load
 	@cp tests/scenes/geometry/fuzz-seed-* $(BUILD)/fuzz/mesh-corpus/
 	LSAN_OPTIONS=suppressions=tests/fuzz/assimp.supp \
 	  $(BUILD)/fuzz/fuzz_mesh_load -max_total_time=$(FUZZ_TIME) -max_len=4096 -timeout=$(FUZZ_MESH_TIMEOUT) $(BUILD)/fuzz/mesh-corpus
+
+# Texture decoding (our header checks before stb_image); seeds: tests/scenes/textures/fuzz-seed-*.
+# An allocation above 64 MB from 4 KB of input breaks the size checks.
+$(BUILD)/fuzz/fuzz_texture_load: tests/fuzz/fuzz_texture_load.c $(CORE_SRC) $(BUILD)/obj/gen/default_scene.c $(CORE_HEADERS)
+	@mkdir -p $(@D)
+	clang $(CPPFLAGS) -std=c17 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined $(filter %.c,$^) $(CORE_LIBS) -pthread -o $@
+
+fuzz-texture: deps-test $(BUILD)/fuzz/fuzz_texture_load
+	@mkdir -p $(BUILD)/fuzz/texture-corpus
+	@cp tests/scenes/textures/fuzz-seed-* $(BUILD)/fuzz/texture-corpus/
+	$(BUILD)/fuzz/fuzz_texture_load -max_total_time=$(FUZZ_TIME) -max_len=4096 -timeout=$(FUZZ_MESH_TIMEOUT) \
+	  -malloc_limit_mb=64 $(BUILD)/fuzz/texture-corpus
 
 fuzz: deps-test $(BUILD)/fuzz/fuzz_scene_load
 	@mkdir -p $(BUILD)/fuzz/corpus

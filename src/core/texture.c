@@ -134,6 +134,7 @@ static double least_file_bytes(image_kind kind, const unsigned char *d, size_t n
          * reads no RLE BMP. */
         uint32_t compression = read_u32(d + 30, false);
         unsigned bits = (unsigned)d[28] | (unsigned)d[29] << 8;
+        bits = bits ? bits : 1; /* 0 is no depth BMP has; stb_image would still allocate */
         if (compression == 0 || compression == 3)
             return read_u32(d + 10, false) + floor((bits * (double)w + 31.0) / 32.0) * 4.0 * h;
     }
