@@ -113,6 +113,12 @@ static void make_hostile_files(void)
         for (unsigned b = 0; b < bmp_fields[f][1]; b++)
             bmp[bmp_fields[f][0] + b] = (unsigned char)(bmp_fields[f][2] >> (8 * b));
     write_file("lying.bmp", bmp, sizeof bmp);
+    /* The texture fuzzer's first find: 0 bits per pixel, which stb_image
+     * still allocated 805 MB for. */
+    unsigned char zero_bits[102] = {0};
+    memcpy(zero_bits, bmp, sizeof bmp);
+    zero_bits[28] = 0;
+    write_file("zero-bits.bmp", zero_bits, sizeof zero_bits);
     /* A PNG whose IHDR says 100000² (stb_image skips the CRCs). */
     const unsigned char huge[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13, 'I', 'H',
                                   'D', 'R', 0, 1, 0x86, 0xa0, 0, 1, 0x86, 0xa0, 8, 2, 0, 0, 0, 0, 0,
@@ -147,6 +153,8 @@ static const struct bad_input {
      "the PNM header claims 16384×16384 texels, but the file's 19 bytes cannot hold them"},
     {"texture", "lying.bmp",
      "the BMP header claims 16384×16384 texels, but the file's 54 bytes cannot hold them"},
+    {"texture", "zero-bits.bmp",
+     "the BMP header claims 16384×16384 texels, but the file's 102 bytes cannot hold them"},
     {"texture", "huge.png", "a 100000×100000 PNG, more than the limit of 16384 texels per side"},
     {"texture", "truncated.png", "cannot decode the PNG: truncated or corrupt PNG data"},
 };
