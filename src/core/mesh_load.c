@@ -3,10 +3,12 @@
  * the object's transform applied, the file's diffuse colours and textures
  * turned into scene materials.
  *
- * assimp skips what it cannot read in text formats; to report a broken line
- * by its number we pre-check OBJ vertex and face lines here and PLY files
- * in ply_check.c before handing the file over. Every error reads "mesh
- * file[:line]: problem". */
+ * The file is read once through input_file (regular files only) and assimp
+ * reads those checked bytes, and the files beside them, through our aiFileIO
+ * callbacks, never opening a file itself. assimp skips what it cannot read
+ * in text formats; to report a broken line by its number we pre-check OBJ
+ * vertex and face lines here, and give assimp a PLY file only as
+ * ply_check.c's rewrite of it. Every error reads "mesh file[:line]: problem". */
 #include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -18,7 +20,6 @@
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
-#include <stb_image.h>
 
 #include "internal/input_file.h"
 #include "internal/mesh.h"

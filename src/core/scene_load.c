@@ -4,13 +4,11 @@
  * the JSON path of the value (objects[3].radius) and what was expected. The
  * format is documented in docs/scene-format.md; unknown keys are errors, so a
  * typo never silently falls back to a default. */
-#include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include <cJSON.h>
 
