@@ -232,8 +232,9 @@ bench-refs: deps-bench all $(BENCH_BIN)
 	bench/refs.sh $(BUILD)
 
 FUZZ_TIME ?= 60
-# A mesh input that takes this long (s) is a loop: the largest seed loads in ms.
-FUZZ_MESH_TIMEOUT ?= 3
+# A mesh input that takes this long (s) is a loop: the seeds load in ms, the slowest
+# input found in 50 minutes in 0.66 s under ASan (3 s gave a false alarm on a loaded host).
+FUZZ_MESH_TIMEOUT ?= 5
 CORE_HEADERS := $(wildcard src/core/*.h src/core/internal/*.h)
 $(BUILD)/fuzz/fuzz_scene_load: tests/fuzz/fuzz_scene_load.c $(CORE_SRC) $(BUILD)/obj/gen/default_scene.c $(CORE_HEADERS)
 	@mkdir -p $(@D)
