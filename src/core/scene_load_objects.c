@@ -5,8 +5,10 @@
  * names): scene_load.c calls into this file, never the other way. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
+#include "internal/input_file.h"
 #include "internal/mesh.h"
 #include "internal/scene_load.h"
 #include "internal/text.h"
@@ -21,14 +23,9 @@ rt_status add_sphere(loader *ld, const char *path, rt_vec3 center, double radius
     return RT_OK;
 }
 
-/* A path in the scene file, relative to the scene file's directory. */
-void scene_relative(const loader *ld, const char *file, char *out, size_t size)
+char *scene_relative_path(const loader *ld, const char *file)
 {
-    const char *slash = strrchr(ld->name, '/');
-    if (file[0] == '/' || !slash)
-        text_format(out, size, "%s", file);
-    else
-        text_format(out, size, "%.*s/%s", (int)(slash - ld->name), ld->name, file);
+    return input_file_join(ld->name, file);
 }
 
 /* Materials by name: a binary search in the table load_materials sorted. */
@@ -182,10 +179,12 @@ static rt_status load_mesh(loader *ld, const cJSON *item, const char *path)
         CHECK(json_read_bool(ld, item, path, "smooth_normals", &smooth));
         options.normals = smooth ? RT_NORMALS_SMOOTH : RT_NORMALS_FLAT;
     }
-    char full[1024];
-    scene_relative(ld, file, full, sizeof full);
+    char *full = scene_relative_path(ld, file);
+    if (!full)
+        return json_fail(ld, RT_ERR_NOMEM, path, "out of memory");
     rt_error mesh_err;
     rt_status status = rt_scene_load_mesh(ld->scene, full, &options, &mesh_err);
+    free(full);
     if (status != RT_OK) {
         char where[PATH_SIZE];
         json_child_path(where, path, "file");

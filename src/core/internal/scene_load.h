@@ -93,6 +93,7 @@ rt_status json_read_triple(loader *ld, const cJSON *parent, const char *path, co
  * file name relative to the scene file's directory. */
 rt_status load_object(loader *ld, const cJSON *item, const char *path);
 rt_status add_sphere(loader *ld, const char *path, rt_vec3 center, double radius, int material);
-void scene_relative(const loader *ld, const char *file, char *out, size_t size);
+/* Never cut short: allocated (free it), NULL when out of memory. */
+char *scene_relative_path(const loader *ld, const char *file);
 
 #endif
