@@ -174,7 +174,8 @@ Test(scene_cached, tile_subsets_keep_every_camera_hit, .timeout = 60)
             for (int x0 = 0; x0 < scene.width; x0 += 16) {
                 int visible[TILE_CULL_MAX_SPHERES];
                 sphere_subset subset = {visible,
-                                        tile_cull_spheres(&ctx, x0, y0, x0 + 16, y0 + 16, visible)};
+                                        tile_cull_spheres(&ctx.geometry, &ctx.camera, &ctx.camera_origin,
+                                                          x0, y0, x0 + 16, y0 + 16, visible)};
                 cr_assert_geq(subset.count, 0);
                 cr_assert_lt(subset.count, scene.sphere_count, "%s: culling removes something",
                              paths[s]);

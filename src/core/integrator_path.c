@@ -206,7 +206,7 @@ static void caustic_splat(const render_context *ctx, const light_vertex *lv, uin
         for (int x = x0 < 0 ? 0 : x0; wy > 0.0 && x <= (int)(px + radius) && x < scene->width; x++) {
             double wx = pixel_filter_pdf(filter, px - (x + 0.5));
             if (wx > 0.0)
-                splat_list_push(splats, (uint32_t)(y * scene->width + x), index,
+                film_splat_push(splats, (uint32_t)(y * scene->width + x), index,
                                 vec3_scale(value, wx * wy));
         }
     }

@@ -22,17 +22,16 @@ static double angle_between(rt_vec3 a, rt_vec3 b)
     return acos(c > 1.0 ? 1.0 : c < -1.0 ? -1.0 : c);
 }
 
-int tile_cull_spheres(const render_context *ctx, int x0, int y0, int x1, int y1, int *out)
+int tile_cull_spheres(const scene_geometry *g, const camera_frame *camera,
+                      const origin_cache *cache, int x0, int y0, int x1, int y1, int *out)
 {
-    const scene_geometry *g = &ctx->geometry;
-    const origin_cache *cache = &ctx->camera_origin;
-    if (!ctx->camera_cached || !cache->spheres || g->sphere_count > TILE_CULL_MAX_SPHERES)
+    if (!cache || !cache->spheres || g->sphere_count > TILE_CULL_MAX_SPHERES)
         return -1;
     const double xs[2] = {x0 - FILTER_REACH, x1 + FILTER_REACH};
     const double ys[2] = {y0 - FILTER_REACH, y1 + FILTER_REACH};
     rt_vec3 corners[4], axis = {0, 0, 0};
     for (int k = 0; k < 4; k++) {
-        corners[k] = camera_frame_ray(&ctx->camera, xs[k & 1], ys[k >> 1], 0.5, 0.5).direction;
+        corners[k] = camera_frame_ray(camera, xs[k & 1], ys[k >> 1], 0.5, 0.5).direction;
         axis = vec3_add(axis, corners[k]);
     }
     double beta = 0.0;

@@ -7,6 +7,7 @@
 
 #include "camera.h"
 #include "caustic.h"
+#include "film.h"
 #include "light.h"
 #include "sampler.h"
 #include "scene.h"
@@ -36,24 +37,9 @@ typedef struct camera_sample {
     const sphere_subset *spheres;
 } camera_sample;
 
-/* What a sample adds to some pixel other than its own: a light path's end
- * seen by the camera (light tracing), already divided by the pixel count
- * so that the pixel's sum over its samples takes it as it is. */
-typedef struct splat {
-    uint32_t pixel, index; /* the pixel it lands on; the sample that made it */
-    float rgb[3];
-} splat;
-
-typedef struct splat_list {
-    splat *items;
-    size_t count, capacity;
-    bool failed; /* out of memory: the render reports it */
-} splat_list;
-
-void splat_list_push(splat_list *list, uint32_t pixel, uint32_t index, rt_vec3 value);
-
 /* Radiance arriving along the camera ray; `rays` counts every ray traced.
- * `splats`, when not NULL, collects what the sample adds to other pixels. */
+ * `splats`, when not NULL, collects what the sample adds to other pixels
+ * (film_splat_push). */
 typedef rt_vec3 (*integrator_fn)(const render_context *ctx, const camera_sample *camera,
                                  const sampler *s, splat_list *splats, uint64_t *rays);
 

@@ -1,0 +1,105 @@
+/* film.h — what the samples of a render become: per-pixel sums and counts,
+ * the light-traced splats and their deterministic merge, the adaptive
+ * state, and the display buffer the front ends copy (pbrt-v4's film).
+ *
+ * A pixel is written by one thread at a time (its tile's), so the per-pixel
+ * calls take no lock; only the display buffer is shared with other threads
+ * (rt_renderer_copy_display) and is written under its lock. film.c says how
+ * the pixel's value and the adaptive decision are made. */
+#ifndef RT_FILM_H
+#define RT_FILM_H
+
+#include <pthread.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "vec3.h"
+
+/* What a sample adds to some pixel other than its own: a light path's end
+ * seen by the camera (light tracing), already divided by the pixel count
+ * so that the pixel's sum over its samples takes it as it is. */
+typedef struct splat {
+    uint32_t pixel, index; /* the pixel it lands on; the sample that made it */
+    float rgb[3];
+} splat;
+
+/* One tile's splats of one pass, in the order its samples made them. */
+typedef struct splat_list {
+    splat *items;
+    size_t count, capacity;
+    bool failed; /* out of memory: the render reports it */
+} splat_list;
+
+typedef struct film {
+    int width, height;
+    double *sums;       /* 3 per pixel */
+    double *splat_sums; /* 3 per pixel when the render splats, else NULL */
+    double *totals;     /* sums + scaled splat_sums, what film_sums shows */
+    double *luminance2; /* adaptive: sum of luminance² per pixel */
+    uint32_t *counts;
+    uint8_t *converged; /* adaptive: 1 once the pixel stopped */
+    float *display;     /* RGBA per pixel, guarded by display_lock */
+    pthread_mutex_t display_lock;
+    /* Camera samples of all pixels, set by the renderer after each pass:
+     * the light paths so far, by which splats are scaled. */
+    uint64_t samples_total;
+    double target_error; /* > 0: adaptive sampling */
+    int min_spp;
+} film;
+
+/* Allocates a width×height film (with splat buffers if `splats`), cleared;
+ * false when out of memory (the film is then freed). */
+bool film_init(film *f, int width, int height, bool splats);
+void film_free(film *f);
+
+/* Zeroes every sum, count, splat, adaptive state and the display. */
+void film_clear(film *f);
+
+/* Adds or drops the splat buffers (cleared); false when out of memory,
+ * leaving the film without them. */
+bool film_set_splats(film *f, bool splats);
+
+/* Adaptive sampling from now on: target_error 0 turns it off. */
+void film_set_adaptive(film *f, double target_error, int min_spp);
+
+/* True while pixel p wants more samples: below `spp` and not converged. */
+bool film_pixel_active(const film *f, size_t p, uint32_t spp);
+
+/* Samples pixel p has (its next sample's index past the renderer's base). */
+static inline uint32_t film_pixel_count(const film *f, size_t p) { return f->counts[p]; }
+
+/* Adds a camera sample's radiance to pixel p (and updates its adaptive
+ * state). */
+void film_add_sample(film *f, size_t p, rt_vec3 radiance);
+
+/* Appends a splat to a tile's list (integrators call this). */
+void film_splat_push(splat_list *list, uint32_t pixel, uint32_t index, rt_vec3 value);
+
+/* Adds a pass's tile lists in (sample index, tile, order made) order, the
+ * same for any thread count or pass split, frees their items, and refreshes
+ * every pixel's total and display. Each list must be in sample-index order.
+ * False if a list ran out of memory (its splats are lost). */
+bool film_merge_splats(film *f, splat_list *lists, int tile_count);
+
+/* Refreshes the totals and display of the pixels in [x0, x1) × [y0, y1)
+ * after their samples were added. */
+void film_store_rect(film *f, int x0, int y0, int x1, int y1);
+
+/* Fills the display of [x0, x1) × [y0, y1) with one preview value. */
+void film_display_fill(film *f, int x0, int y0, int x1, int y1, rt_vec3 value);
+
+/* Copies the display (RGBA: sum and count per pixel) under its lock. */
+void film_copy_display(film *f, float *rgba);
+
+/* Per-pixel sums (splats included). */
+const double *film_sums(const film *f);
+
+/* Each pixel's value, sums / count (0 without samples): RGB floats. */
+void film_copy_radiance(const film *f, float *rgb);
+
+/* Sample-count range and the fraction of pixels still active below `spp`. */
+void film_sample_range(const film *f, uint32_t spp, uint32_t *lo, uint32_t *hi,
+                       double *active_fraction);
+
+#endif
