@@ -78,6 +78,10 @@ typedef struct point {
     double rmse, relmse;         /* against the reference, less its own noise */
     double relmse_raw;           /* against the reference as it is */
     double est_rmse, est_relmse; /* from the two seeds alone */
+    /* The image's mean luminance against the reference's, relative, mean of
+     * the two seeds, and its standard error (the renders' variance from
+     * the two seeds, plus the reference's): adaptive sampling's bias. */
+    double bias, bias_se;
 } point;
 
 typedef struct curve {
@@ -199,7 +203,20 @@ static bool pair_measure(const pair *pr, const reference *rf, point *pt)
     const image *ref = &rf->mean;
     size_t n = (size_t)ref->width * ref->height;
     double se[2] = {0, 0}, rel[2] = {0, 0}, est_se = 0, est_rel = 0;
-    for (size_t p = 0; p < n; p++)
+    double lum_sum = 0, lum_ref = 0, lum_variance = 0;
+    static const double weight[3] = {0.2126, 0.7152, 0.0722};
+    for (size_t p = 0; p < n; p++) {
+        double la = 0, lb = 0, lr = 0, sd = 0;
+        for (int c = 0; c < 3; c++) {
+            la += weight[c] * pixel_value(pr->r[0], p, c);
+            lb += weight[c] * pixel_value(pr->r[1], p, c);
+            lr += weight[c] * ref->rgb[3 * p + c];
+            sd += weight[c] * sqrt(rf->variance.rgb[3 * p + c]);
+        }
+        lum_sum += 0.5 * (la + lb);
+        lum_ref += lr;
+        /* Var of the seeds' mean, (A−B)²/4, plus the reference's. */
+        lum_variance += 0.25 * (la - lb) * (la - lb) + sd * sd; /* channels at worst correlated */
         for (int c = 0; c < 3; c++) {
             double a = pixel_value(pr->r[0], p, c), b = pixel_value(pr->r[1], p, c);
             if (!isfinite(a) || !isfinite(b))
@@ -213,6 +230,9 @@ static bool pair_measure(const pair *pr, const reference *rf, point *pt)
             est_se += variance;
             est_rel += variance / denom;
         }
+    }
+    pt->bias = lum_ref > 0.0 ? (lum_sum - lum_ref) / lum_ref : 0.0;
+    pt->bias_se = lum_ref > 0.0 ? sqrt(lum_variance) / lum_ref : 0.0;
     double count = 3.0 * (double)n;
     rt_render_stats st[2];
     rt_renderer_stats_get(pr->r[0], &st[0]);
@@ -264,9 +284,9 @@ static bool add_seed_pairs(const rt_scene *base, const variant *v, const referen
 
 static void print_point(const curve *cv, const point *pt)
 {
-    printf("  %-12s %6d %8.1f %7.4f %9.3f %9.3f %11.4e %11.4e %11.4e %11.4e\n", cv->v->name,
-           pt->spp, pt->mean_spp, pt->target_error, pt->cpu_s, pt->wall_s, pt->rmse, pt->relmse,
-           pt->est_rmse, pt->est_relmse);
+    printf("  %-12s %6d %8.1f %7.4f %9.3f %9.3f %11.4e %11.4e %11.4e %11.4e %+8.3f%% ±%.3f%%\n",
+           cv->v->name, pt->spp, pt->mean_spp, pt->target_error, pt->cpu_s, pt->wall_s, pt->rmse,
+           pt->relmse, pt->est_rmse, pt->est_relmse, 100 * pt->bias, 100 * pt->bias_se);
     fflush(stdout);
 }
 
@@ -373,12 +393,12 @@ static bool write_csv(const char *path, const curve *cv)
         return false;
     }
     fprintf(f, "variant,spp,mean_spp,target_error,cpu_s,wall_s,rmse,relmse,est_rmse,est_relmse,"
-               "relmse_raw\n");
+               "relmse_raw,bias,bias_se\n");
     for (int i = 0; i < cv->n; i++) {
         const point *p = &cv->p[i];
-        fprintf(f, "%s,%d,%.3f,%.6f,%.6f,%.6f,%.6e,%.6e,%.6e,%.6e,%.6e\n", cv->v->name, p->spp,
-                p->mean_spp, p->target_error, p->cpu_s, p->wall_s, p->rmse, p->relmse,
-                p->est_rmse, p->est_relmse, p->relmse_raw);
+        fprintf(f, "%s,%d,%.3f,%.6f,%.6f,%.6f,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e\n", cv->v->name,
+                p->spp, p->mean_spp, p->target_error, p->cpu_s, p->wall_s, p->rmse, p->relmse,
+                p->est_rmse, p->est_relmse, p->relmse_raw, p->bias, p->bias_se);
     }
     if (fclose(f) != 0 || rename(tmp, path) != 0) {
         fprintf(stderr, "bench_error: %s: write failed\n", path);
@@ -472,6 +492,20 @@ static void report_ratios(FILE *out, const char *name, const curve *cv, const re
     report_ratio(out, "independent / Sobol (QMC):", &cv[1], &cv[0], 1.0);
     report_ratio(out, "BSDF-only / NEE+MIS:", &cv[2], &cv[0], nee_target);
     report_ratio(out, "uniform / adaptive:", &cv[0], &cv[3], 1.0);
+    for (int k = 0; k < 4; k += 3) {
+        if (!cv[k].n)
+            continue;
+        fprintf(out, "  image mean against the reference, %s:", cv[k].v->name);
+        for (int i = 0; i < cv[k].n; i++) {
+            const point *p = &cv[k].p[i];
+            if (k == 3)
+                fprintf(out, "%s target %.3g: %+.2f%% ±%.2f%%", i ? "," : "", p->target_error,
+                        100 * p->bias, 100 * p->bias_se);
+            else if (i == cv[k].n - 1)
+                fprintf(out, " %d spp: %+.3f%% ±%.3f%%", p->spp, 100 * p->bias, 100 * p->bias_se);
+        }
+        fputc('\n', out);
+    }
 }
 
 /* ------------------------------------------------------------ references */
@@ -621,8 +655,9 @@ static int measure_variants(rt_scene *scene, const options *o)
     static curve curves[VARIANT_COUNT];
     printf("%s (%s), %d×%d, two seeds per point (errors over 2·16/spp below 16 spp); reference relMSE %.2e:\n", o->name, o->scene,
            scene->width, scene->height, ref.relmse_floor);
-    printf("  %-12s %6s %8s %7s %9s %9s %11s %11s %11s %11s\n", "variant", "spp", "mean spp",
-           "target", "CPU s", "wall s", "RMSE", "relMSE", "est RMSE", "est relMSE");
+    printf("  %-12s %6s %8s %7s %9s %9s %11s %11s %11s %11s %s\n", "variant", "spp", "mean spp",
+           "target", "CPU s", "wall s", "RMSE", "relMSE", "est RMSE", "est relMSE",
+           "image mean vs reference");
     curve *uniform[VARIANT_COUNT];
     int uniform_count = 0;
     for (int i = 0; i < VARIANT_COUNT; i++) {

@@ -4,11 +4,30 @@
  * double sums are bit-identical for any thread count, tile order or split
  * of the samples into passes.
  *
- * Adaptive sampling: each pixel keeps the sum of its samples' luminance
- * squared; at every multiple of ADAPTIVE_STRIDE samples past min_spp it
- * compares the standard error of its mean luminance with target_error × the
- * mean (plus a floor for black pixels) and stops when below. The test depends
- * only on the pixel's own samples, so it is as reproducible as the rest.
+ * Adaptive sampling without bias: the pixel's value is the mean of its
+ * first N estimating samples (indices 0..N−1 of its own sampler), and the
+ * stopping time N is decided by other samples only. After every
+ * FILM_DECIDING_RATIO-th estimating sample the renderer traces one deciding
+ * sample: the same estimator, its numbers from an independently scrambled
+ * stream of the same sampler (sampler_stream(DECIDING_STREAM): another
+ * Owen scramble and index shuffle, still a pure function of (pixel, index,
+ * dimension, seed)), no splats. At every multiple of ADAPTIVE_STRIDE
+ * estimating samples n ≥ min_spp the pixel stops once the deciding
+ * samples' standard deviation s_d (from their n_d = n / ratio samples)
+ * predicts a standard error s_d / √n below target_error × their mean (with
+ * a floor for black pixels). Why this is unbiased: N is a function of the
+ * deciding samples alone, which are independent of the estimating ones,
+ * so E[mean of the first N estimating samples | N = n] = E[mean of n] = I
+ * for every n (each sample of a scrambled Sobol or independent sequence
+ * has the pixel's integral as its expectation), hence E[estimate] = I.
+ * Deciding on the pixel's own samples instead stops more often after a run
+ * of dark samples: 1–2.4 % too dark on smallpt (README). Owen-scrambled
+ * Sobol samples of one sequence are stratified jointly, so the deciding
+ * samples must come from another scramble, not from the odd indices of
+ * the same one. Fewer deciding than estimating samples is as unbiased and
+ * cheaper; bench/README.md measures the ratio at equal time. Light-traced
+ * splats come only from estimating samples, whose light paths depend on
+ * no stopping decision, so they stay unbiased too (total_store).
  *
  * Splats (light paths seen by the camera, integrator_path.c) land on any
  * pixel. Each tile keeps its own list, made sample index by sample index;
@@ -34,12 +53,13 @@ bool film_init(film *f, int width, int height, bool splats)
     f->height = height;
     size_t n = pixel_count(f);
     f->sums = malloc(n * 3 * sizeof *f->sums);
-    f->luminance2 = malloc(n * sizeof *f->luminance2);
+    f->deciding_sums = malloc(n * 2 * sizeof *f->deciding_sums);
+    f->deciding_counts = malloc(n * sizeof *f->deciding_counts);
     f->counts = malloc(n * sizeof *f->counts);
     f->converged = malloc(n);
     f->display = malloc(n * 4 * sizeof *f->display);
     pthread_mutex_init(&f->display_lock, NULL);
-    if (!f->sums || !f->luminance2 || !f->counts || !f->converged || !f->display ||
+    if (!f->sums || !f->deciding_sums || !f->deciding_counts || !f->counts || !f->converged || !f->display ||
         !film_set_splats(f, splats)) {
         film_free(f);
         return false;
@@ -53,7 +73,8 @@ void film_free(film *f)
     free(f->sums);
     free(f->splat_sums);
     free(f->totals);
-    free(f->luminance2);
+    free(f->deciding_sums);
+    free(f->deciding_counts);
     free(f->counts);
     free(f->converged);
     free(f->display);
@@ -69,7 +90,8 @@ void film_clear(film *f)
         memset(f->splat_sums, 0, n * 3 * sizeof *f->splat_sums);
         memset(f->totals, 0, n * 3 * sizeof *f->totals);
     }
-    memset(f->luminance2, 0, n * sizeof *f->luminance2);
+    memset(f->deciding_sums, 0, n * 2 * sizeof *f->deciding_sums);
+    memset(f->deciding_counts, 0, n * sizeof *f->deciding_counts);
     memset(f->counts, 0, n * sizeof *f->counts);
     memset(f->converged, 0, n);
     pthread_mutex_lock(&f->display_lock);
@@ -109,29 +131,38 @@ bool film_pixel_active(const film *f, size_t p, uint32_t spp)
     return f->counts[p] < spp && !f->converged[p];
 }
 
-static bool pixel_converged(const film *f, size_t p)
-{
-    uint32_t n = f->counts[p];
-    if (n < (uint32_t)f->min_spp || n % ADAPTIVE_STRIDE != 0)
-        return false;
-    const double *sum = &f->sums[3 * p];
-    double mean = vec3_luminance(vec3(sum[0], sum[1], sum[2])) / n;
-    double variance = fmax(0.0, f->luminance2[p] / n - mean * mean) / (n - 1);
-    double standard_error = sqrt(variance);
-    return standard_error <= f->target_error * fmax(mean, ADAPTIVE_BLACK_LEVEL);
-}
-
 void film_add_sample(film *f, size_t p, rt_vec3 L)
 {
     f->sums[3 * p + 0] += L.x;
     f->sums[3 * p + 1] += L.y;
     f->sums[3 * p + 2] += L.z;
     f->counts[p]++;
-    if (f->target_error > 0.0) {
-        double lum = vec3_luminance(L);
-        f->luminance2[p] += lum * lum;
-        f->converged[p] = pixel_converged(f, p);
-    }
+}
+
+bool film_wants_deciding_sample(const film *f, size_t p)
+{
+    return f->target_error > 0.0 && !f->converged[p] && f->counts[p] % FILM_DECIDING_RATIO == 0;
+}
+
+/* The stopping rule, on the deciding samples only (see the top). */
+static bool pixel_converged(const film *f, size_t p)
+{
+    uint32_t n = f->counts[p], m = f->deciding_counts[p];
+    if (n < (uint32_t)f->min_spp || n % ADAPTIVE_STRIDE != 0 || m < 2)
+        return false;
+    double mean = f->deciding_sums[2 * p] / m;
+    double spread2 = fmax(0.0, f->deciding_sums[2 * p + 1] / m - mean * mean) * m / (m - 1);
+    double standard_error = sqrt(spread2 / n);
+    return standard_error <= f->target_error * fmax(mean, ADAPTIVE_BLACK_LEVEL);
+}
+
+void film_add_deciding_sample(film *f, size_t p, rt_vec3 L)
+{
+    double lum = vec3_luminance(L);
+    f->deciding_sums[2 * p] += lum;
+    f->deciding_sums[2 * p + 1] += lum * lum;
+    f->deciding_counts[p]++;
+    f->converged[p] = pixel_converged(f, p);
 }
 
 void film_splat_push(splat_list *list, uint32_t pixel, uint32_t index, rt_vec3 value)

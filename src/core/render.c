@@ -29,16 +29,22 @@ struct rt_renderer {
 
     uint32_t sample_base; /* index of a pixel's first sample */
     atomic_bool cancel;
-    uint64_t rays_total, samples_total, nonfinite_total;
+    uint64_t rays_total, samples_total, deciding_total, nonfinite_total;
     double seconds;
 };
+
+/* What a thread's tiles traced: rays, estimating and deciding samples,
+ * non-finite samples dropped. */
+typedef struct work_counts {
+    uint64_t rays, samples, deciding, nonfinite;
+} work_counts;
 
 typedef struct pass {
     rt_renderer *renderer;
     int count;      /* samples per pixel to add (or preview block size) */
     bool preview;
     atomic_int next_tile;
-    atomic_uint_fast64_t rays, samples, nonfinite;
+    atomic_uint_fast64_t rays, samples, deciding, nonfinite;
     splat_list *tile_splats; /* one per tile when splatting, else NULL */
 } pass;
 
@@ -80,15 +86,24 @@ static void filter_offset(const render_context *ctx, const sampler *s, double *d
     *dx = *dy = 0.5;
 }
 
-static rt_vec3 trace_sample(const rt_renderer *r, int x, int y, uint32_t index,
-                            const sphere_subset *spheres, splat_list *splats, uint64_t *rays,
-                            uint64_t *nonfinite)
+/* Sample `index` of pixel (x, y): an estimating one, or a deciding one from
+ * the independent stream adaptive sampling decides on (film.h). */
+static sampler sample_numbers(const rt_renderer *r, int x, int y, uint32_t index, bool deciding)
 {
     const render_context *ctx = &r->ctx;
     sampler s = {0};
-    if (!ctx->plan.deterministic) /* a deterministic scene draws no random number */
-        sampler_start(&s, ctx->settings.sampler, (uint32_t)(y * r->width + x), index,
-                      ctx->settings.seed);
+    if (ctx->plan.deterministic) /* a deterministic scene draws no random number */
+        return s;
+    sampler_start(&s, ctx->settings.sampler, (uint32_t)(y * r->width + x), index,
+                  ctx->settings.seed);
+    return deciding ? sampler_stream(&s, DECIDING_STREAM) : s;
+}
+
+static rt_vec3 trace_sample(const rt_renderer *r, int x, int y, const sampler *numbers,
+                            const sphere_subset *spheres, splat_list *splats, work_counts *work)
+{
+    const render_context *ctx = &r->ctx;
+    const sampler s = *numbers;
     double dx, dy;
     filter_offset(ctx, &s, &dx, &dy);
     double lu = 0.5, lv = 0.5;
@@ -96,7 +111,7 @@ static rt_vec3 trace_sample(const rt_renderer *r, int x, int y, uint32_t index,
         sampler_get2(&s, DIM_LENS_U, &lu, &lv);
     camera_sample camera = {camera_frame_ray(&ctx->camera, x + dx, y + dy, lu, lv), spheres};
     size_t splats_before = splats ? splats->count : 0;
-    rt_vec3 L = r->integrate(ctx, &camera, &s, splats, rays);
+    rt_vec3 L = r->integrate(ctx, &camera, &s, splats, &work->rays);
     if (splats) /* a non-finite splat is dropped with its sample */
         for (size_t i = splats_before; i < splats->count; i++)
             if (!isfinite(splats->items[i].rgb[0] + splats->items[i].rgb[1] + splats->items[i].rgb[2])) {
@@ -108,27 +123,34 @@ static rt_vec3 trace_sample(const rt_renderer *r, int x, int y, uint32_t index,
      * counted, and the tests assert that no shipped scene produces one. */
     if (vec3_is_finite(L))
         return L;
-    (*nonfinite)++;
+    work->nonfinite++;
     return vec3_splat(0.0);
 }
 
-/* Adds one sample to pixel (x, y); false once the pixel needs no more. */
+/* Adds one sample to pixel (x, y), and the deciding sample adaptive
+ * sampling may want after it; false once the pixel needs no more. */
 static bool add_sample(rt_renderer *r, int x, int y, const sphere_subset *spheres,
-                       splat_list *splats, uint64_t *rays, uint64_t *samples, uint64_t *nonfinite)
+                       splat_list *splats, work_counts *work)
 {
+    film *f = &r->film;
     size_t p = (size_t)y * r->width + x;
-    if (!film_pixel_active(&r->film, p, (uint32_t)r->ctx.plan.samples_per_pixel))
+    if (!film_pixel_active(f, p, (uint32_t)r->ctx.plan.samples_per_pixel))
         return false;
-    rt_vec3 L = trace_sample(r, x, y, r->sample_base + film_pixel_count(&r->film, p), spheres,
-                             splats, rays, nonfinite);
-    film_add_sample(&r->film, p, L);
-    (*samples)++;
+    sampler s = sample_numbers(r, x, y, r->sample_base + film_pixel_count(f, p), false);
+    film_add_sample(f, p, trace_sample(r, x, y, &s, spheres, splats, work));
+    work->samples++;
+    if (film_wants_deciding_sample(f, p)) {
+        /* No splats: the light paths of deciding samples would add to the
+         * image what stopping decisions depend on. */
+        s = sample_numbers(r, x, y, r->sample_base + film_deciding_count(f, p), true);
+        film_add_deciding_sample(f, p, trace_sample(r, x, y, &s, spheres, NULL, work));
+        work->deciding++;
+    }
     return true;
 }
 
 static void render_tile_samples(rt_renderer *r, int x0, int y0, int x1, int y1, int count,
-                                splat_list *splats, uint64_t *rays, uint64_t *samples,
-                                uint64_t *nonfinite)
+                                splat_list *splats, work_counts *work)
 {
     int visible[TILE_CULL_MAX_SPHERES];
     const render_context *ctx = &r->ctx;
@@ -143,12 +165,12 @@ static void render_tile_samples(rt_renderer *r, int x0, int y0, int x1, int y1, 
         for (int k = 0; k < count; k++)
             for (int y = y0; y < y1; y++)
                 for (int x = x0; x < x1; x++)
-                    add_sample(r, x, y, spheres, splats, rays, samples, nonfinite);
+                    add_sample(r, x, y, spheres, splats, work);
     } else {
         for (int y = y0; y < y1; y++)
             for (int x = x0; x < x1; x++)
                 for (int k = 0; k < count; k++)
-                    if (!add_sample(r, x, y, spheres, NULL, rays, samples, nonfinite))
+                    if (!add_sample(r, x, y, spheres, NULL, work))
                         break;
     }
     film_store_rect(&r->film, x0, y0, x1, y1);
@@ -156,13 +178,14 @@ static void render_tile_samples(rt_renderer *r, int x0, int y0, int x1, int y1, 
 
 /* Preview: one centred sample per block, written to the display only. */
 static void render_tile_preview(rt_renderer *r, int x0, int y0, int x1, int y1, int block,
-                                uint64_t *rays, uint64_t *nonfinite)
+                                work_counts *work)
 {
     for (int by = y0; by < y1; by += block)
         for (int bx = x0; bx < x1; bx += block) {
             int cx = bx + block / 2 < x1 ? bx + block / 2 : bx;
             int cy = by + block / 2 < y1 ? by + block / 2 : by;
-            rt_vec3 L = trace_sample(r, cx, cy, 0, NULL, NULL, rays, nonfinite);
+            sampler s = sample_numbers(r, cx, cy, 0, false);
+            rt_vec3 L = trace_sample(r, cx, cy, &s, NULL, NULL, work);
             film_display_fill(&r->film, bx, by, bx + block < x1 ? bx + block : x1,
                               by + block < y1 ? by + block : y1, L);
         }
@@ -175,7 +198,7 @@ static void *worker(void *arg)
     int tile_size = job->preview ? TILE_SIZE * job->count : TILE_SIZE;
     int tiles_x = (r->width + tile_size - 1) / tile_size;
     int tiles_y = (r->height + tile_size - 1) / tile_size;
-    uint64_t rays = 0, samples = 0, nonfinite = 0;
+    work_counts work = {0};
     for (;;) {
         if (atomic_load_explicit(&r->cancel, memory_order_relaxed))
             break;
@@ -186,15 +209,15 @@ static void *worker(void *arg)
         int x1 = x0 + tile_size < r->width ? x0 + tile_size : r->width;
         int y1 = y0 + tile_size < r->height ? y0 + tile_size : r->height;
         if (job->preview)
-            render_tile_preview(r, x0, y0, x1, y1, job->count, &rays, &nonfinite);
+            render_tile_preview(r, x0, y0, x1, y1, job->count, &work);
         else
             render_tile_samples(r, x0, y0, x1, y1, job->count,
-                                job->tile_splats ? &job->tile_splats[tile] : NULL, &rays, &samples,
-                                &nonfinite);
+                                job->tile_splats ? &job->tile_splats[tile] : NULL, &work);
     }
-    atomic_fetch_add(&job->nonfinite, nonfinite);
-    atomic_fetch_add(&job->rays, rays);
-    atomic_fetch_add(&job->samples, samples);
+    atomic_fetch_add(&job->nonfinite, work.nonfinite);
+    atomic_fetch_add(&job->rays, work.rays);
+    atomic_fetch_add(&job->samples, work.samples);
+    atomic_fetch_add(&job->deciding, work.deciding);
     return NULL;
 }
 
@@ -211,6 +234,7 @@ static rt_status run_pass(rt_renderer *r, int count, bool preview)
     atomic_init(&job.next_tile, 0);
     atomic_init(&job.rays, 0);
     atomic_init(&job.samples, 0);
+    atomic_init(&job.deciding, 0);
     atomic_init(&job.nonfinite, 0);
     pthread_t threads[RT_MAX_THREADS];
     int started = 0;
@@ -224,6 +248,7 @@ static rt_status run_pass(rt_renderer *r, int count, bool preview)
         pthread_join(threads[i], NULL);
     r->rays_total += atomic_load(&job.rays);
     r->samples_total += atomic_load(&job.samples);
+    r->deciding_total += atomic_load(&job.deciding);
     r->nonfinite_total += atomic_load(&job.nonfinite);
     r->film.samples_total = r->samples_total;
     bool splats_ok = !job.tile_splats || film_merge_splats(&r->film, job.tile_splats, tile_count);
@@ -263,8 +288,10 @@ bool rt_renderer_done(const rt_renderer *r)
 static void clear_accumulation(rt_renderer *r)
 {
     film_clear(&r->film);
-    film_set_adaptive(&r->film, r->ctx.settings.target_error, r->ctx.settings.min_spp);
-    r->rays_total = r->samples_total = r->nonfinite_total = 0;
+    /* A deterministic scene's one sample is exact: nothing to decide. */
+    film_set_adaptive(&r->film, r->ctx.plan.deterministic ? 0.0 : r->ctx.settings.target_error,
+                      r->ctx.settings.min_spp);
+    r->rays_total = r->samples_total = r->deciding_total = r->nonfinite_total = 0;
     r->seconds = 0.0;
 }
 
@@ -369,6 +396,7 @@ void rt_renderer_stats_get(const rt_renderer *r, rt_render_stats *stats)
     film_sample_range(&r->film, (uint32_t)r->ctx.plan.samples_per_pixel, &lo, &hi,
                       &stats->active_fraction);
     stats->samples_total = r->samples_total;
+    stats->deciding_samples = r->deciding_total;
     stats->rays_total = r->rays_total;
     stats->nonfinite_samples = r->nonfinite_total;
     stats->spp_min = (int)lo;

@@ -301,6 +301,7 @@ typedef struct rt_renderer rt_renderer;
 
 typedef struct rt_render_stats {
     uint64_t samples_total; /* camera samples traced, all pixels */
+    uint64_t deciding_samples; /* adaptive: samples traced only to decide when to stop */
     uint64_t rays_total;    /* every ray traced: camera, shadow, bounce */
     int spp_min, spp_max;   /* per-pixel sample counts so far */
     double seconds;         /* wall time spent in rt_renderer_render */

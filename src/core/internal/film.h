@@ -4,8 +4,14 @@
  *
  * A pixel is written by one thread at a time (its tile's), so the per-pixel
  * calls take no lock; only the display buffer is shared with other threads
- * (rt_renderer_copy_display) and is written under its lock. film.c says how
- * the pixel's value and the adaptive decision are made. */
+ * (rt_renderer_copy_display) and is written under its lock.
+ *
+ * Adaptive sampling is unbiased: a pixel's value is the mean of its first N
+ * estimating samples, and N is decided by deciding samples alone, drawn
+ * from an independent scramble of the sampler (one per FILM_DECIDING_RATIO
+ * estimating samples). The stopping time is then independent of the
+ * samples averaged, so the mean's expectation is the pixel's integral for
+ * every N; film.c gives the argument and the rule. */
 #ifndef RT_FILM_H
 #define RT_FILM_H
 
@@ -15,6 +21,15 @@
 #include <stdint.h>
 
 #include "vec3.h"
+
+/* Estimating samples per deciding sample under adaptive sampling (a
+ * compile-time choice, -D for measurements: bench/README.md). */
+#ifndef FILM_DECIDING_RATIO
+#define FILM_DECIDING_RATIO 2
+#endif
+
+/* Sampler stream of the deciding samples (sampler_stream). */
+#define DECIDING_STREAM 0x44454349u
 
 /* What a sample adds to some pixel other than its own: a light path's end
  * seen by the camera (light tracing), already divided by the pixel count
@@ -36,7 +51,8 @@ typedef struct film {
     double *sums;       /* 3 per pixel */
     double *splat_sums; /* 3 per pixel when the render splats, else NULL */
     double *totals;     /* sums + scaled splat_sums, what film_sums shows */
-    double *luminance2; /* adaptive: sum of luminance² per pixel */
+    double *deciding_sums;     /* adaptive: Σ luminance, Σ luminance² of the deciding samples */
+    uint32_t *deciding_counts; /* adaptive: deciding samples per pixel */
     uint32_t *counts;
     uint8_t *converged; /* adaptive: 1 once the pixel stopped */
     float *display;     /* RGBA per pixel, guarded by display_lock */
@@ -69,9 +85,18 @@ bool film_pixel_active(const film *f, size_t p, uint32_t spp);
 /* Samples pixel p has (its next sample's index past the renderer's base). */
 static inline uint32_t film_pixel_count(const film *f, size_t p) { return f->counts[p]; }
 
-/* Adds a camera sample's radiance to pixel p (and updates its adaptive
- * state). */
+/* Adds an estimating camera sample's radiance to pixel p. */
 void film_add_sample(film *f, size_t p, rt_vec3 radiance);
+
+/* Adaptive: true when pixel p, having just taken an estimating sample, is
+ * due a deciding sample (index film_deciding_count, stream DECIDING_STREAM,
+ * no splats), which film_add_deciding_sample takes; it may stop the pixel. */
+bool film_wants_deciding_sample(const film *f, size_t p);
+void film_add_deciding_sample(film *f, size_t p, rt_vec3 radiance);
+static inline uint32_t film_deciding_count(const film *f, size_t p)
+{
+    return f->deciding_counts[p];
+}
 
 /* Appends a splat to a tile's list (integrators call this). */
 void film_splat_push(splat_list *list, uint32_t pixel, uint32_t index, rt_vec3 value);
