@@ -54,14 +54,15 @@ static double *pixel_means(const rt_renderer *r, size_t n)
 }
 
 /* The scene rendered to the end (adaptive when target_error > 0). */
-static double *render_means(const rt_scene *scene, uint64_t *samples)
+static double *render_means(const rt_scene *scene, rt_render_stats *st, bool *splats)
 {
     rt_renderer *r = make_renderer(scene, 2);
+    rt_render_plan plan;
+    rt_renderer_plan_get(r, &plan);
+    *splats = plan.caustic_splats;
     rt_renderer_render(r, scene->integrator.spp);
     cr_assert(rt_renderer_done(r));
-    rt_render_stats st;
-    rt_renderer_stats_get(r, &st);
-    *samples = st.samples_total;
+    rt_renderer_stats_get(r, st);
     double *means = pixel_means(r, (size_t)scene->width * scene->height);
     rt_renderer_free(r);
     return means;
@@ -158,22 +159,23 @@ static void expect_unbiased(const char *path, int width, int height, int spp,
 {
     rt_scene scene;
     load(&scene, path, width, height, spp);
-    uint64_t uniform_samples;
-    double *uniform = render_means(&scene, &uniform_samples);
+    rt_render_stats uniform_stats, st;
+    bool splats;
+    double *uniform = render_means(&scene, &uniform_stats, &splats);
     for (int i = 0; i < target_count; i++) {
         scene.integrator.target_error = targets[i];
-        uint64_t samples;
-        double *adaptive = render_means(&scene, &samples);
+        double *adaptive = render_means(&scene, &st, &splats);
         agreement g = compare(adaptive, uniform, width, height);
-        cr_log_info("%s %dx%d, target %.2f: %.2f of uniform's samples, mean δ %+.3f %% ± %.3f %%, "
-                    "worst region %.2f se",
-                    path, width, height, targets[i], (double)samples / uniform_samples,
+        cr_log_info("%s %dx%d%s, target %.2f: %.2f of uniform's samples traced, mean δ %+.3f %% "
+                    "± %.3f %%, worst region %.2f se",
+                    path, width, height, splats ? " (light paths splatted)" : "", targets[i],
+                    (double)(st.samples_total + st.deciding_samples) / uniform_stats.samples_total,
                     100 * g.difference / g.image_mean, 100 * g.se / g.image_mean, g.worst_ratio);
         cr_expect(agrees(&g),
                   "%s target %.2f: mean δ %g (se %g), %d of 16 regions beyond %g se (worst %.2f)",
                   path, targets[i], g.difference, g.se, g.regions_outside, TOLERANCE_SE,
                   g.worst_ratio);
-        cr_expect_lt(samples, uniform_samples, "%s target %.2f: adaptive stopped no pixel", path,
+        cr_expect_lt(st.spp_min, spp, "%s target %.2f: adaptive stopped no pixel", path,
                      targets[i]);
         free(adaptive);
     }
@@ -190,6 +192,8 @@ Test(film, adaptive_smallpt_agrees_with_uniform_in_mean_and_regions, .timeout = 
 Test(film, adaptive_cornell_agrees_with_uniform_in_mean_and_regions, .timeout = 300)
 {
     const double targets[] = {0.2, 0.1, 0.05};
+    /* cornell splats its light paths: this checks their scale under
+     * adaptive sampling too (film.c's total_store). */
     expect_unbiased("scenes/cornell.json", 48, 48, 128, targets, 3);
 }
 
@@ -199,8 +203,9 @@ Test(film, the_self_decided_rule_fails_the_same_check, .timeout = 300)
      * pixel's own samples) is too dark by more than the tolerance. */
     rt_scene scene;
     load(&scene, "scenes/smallpt.json", 64, 48, 128);
-    uint64_t uniform_samples;
-    double *uniform = render_means(&scene, &uniform_samples);
+    rt_render_stats st;
+    bool splats;
+    double *uniform = render_means(&scene, &st, &splats);
     double *old = self_decided_means(&scene, 0.2);
     agreement g = compare(old, uniform, scene.width, scene.height);
     cr_log_info("self-decided, target 0.20: mean δ %+.3f %% ± %.3f %%", 100 * g.difference / g.image_mean,
@@ -263,9 +268,12 @@ Test(film, adaptive_stops_smooth_pixels_at_min_spp_and_spends_on_noisy_ones)
     rt_renderer_stats_get(r, &st);
     cr_expect_gt(at_min, 0, "no pixel stopped at min_spp");
     cr_expect_gt(past_min, n / 4, "only %zu pixels took more than 64 samples", past_min);
-    cr_expect_lt(st.samples_total, 256u * n * 3 / 4, "adaptive took %llu samples",
-                 (unsigned long long)st.samples_total);
-    cr_expect_lt(st.deciding_samples, st.samples_total);
+    uint64_t per_half = 0;
+    for (size_t p = 0; p < n; p++)
+        per_half += counts[p];
+    cr_expect_lt(per_half, 256u * n / 2, "adaptive took %llu samples per half",
+                 (unsigned long long)per_half);
+    cr_expect_lt(st.deciding_samples, st.samples_total, "most samples enter the image");
     rt_renderer_free(r);
     rt_scene_free(&scene);
 }

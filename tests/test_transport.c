@@ -334,28 +334,6 @@ Test(transport, cornell_sums_do_not_depend_on_threads_or_passes)
     rt_scene_free(&scene);
 }
 
-Test(transport, adaptive_sampling_that_stops_no_pixel_equals_uniform_splats_included)
-{
-    /* Splats are scaled by each pixel's count over the light paths per
-     * pixel: with every pixel still sampling (a target no pixel reaches),
-     * the adaptive render must be the uniform one bit for bit. */
-    rt_scene uniform, adaptive;
-    cornell(&uniform, 24, 20);
-    cornell(&adaptive, 24, 20);
-    adaptive.integrator.target_error = 1e-12;
-    adaptive.integrator.min_spp = 1;
-    rt_renderer *a = renderer_for(&uniform, 2), *b = renderer_for(&adaptive, 2);
-    expect_splats(b);
-    rt_renderer_render(a, 16);
-    rt_renderer_render(b, 8);
-    rt_renderer_render(b, 8);
-    expect_same_sums(a, b, (size_t)24 * 20, "uniform 16 vs adaptive 8+8");
-    rt_renderer_free(a);
-    rt_renderer_free(b);
-    rt_scene_free(&uniform);
-    rt_scene_free(&adaptive);
-}
-
 /* ------------------------------------------------------------ NaN / Inf */
 
 Test(transport, no_shipped_scene_gives_nan_or_inf)

@@ -4,30 +4,29 @@
  * double sums are bit-identical for any thread count, tile order or split
  * of the samples into passes.
  *
- * Adaptive sampling without bias: the pixel's value is the mean of its
- * first N estimating samples (indices 0..N−1 of its own sampler), and the
- * stopping time N is decided by other samples only. After every
- * FILM_DECIDING_RATIO-th estimating sample the renderer traces one deciding
- * sample: the same estimator, its numbers from an independently scrambled
- * stream of the same sampler (sampler_stream(DECIDING_STREAM): another
- * Owen scramble and index shuffle, still a pure function of (pixel, index,
- * dimension, seed)), no splats. At every multiple of ADAPTIVE_STRIDE
- * estimating samples n ≥ min_spp the pixel stops once the deciding
- * samples' standard deviation s_d (from their n_d = n / ratio samples)
- * predicts a standard error s_d / √n below target_error × their mean (with
- * a floor for black pixels). Why this is unbiased: N is a function of the
- * deciding samples alone, which are independent of the estimating ones,
- * so E[mean of the first N estimating samples | N = n] = E[mean of n] = I
- * for every n (each sample of a scrambled Sobol or independent sequence
- * has the pixel's integral as its expectation), hence E[estimate] = I.
- * Deciding on the pixel's own samples instead stops more often after a run
- * of dark samples: 1–2.4 % too dark on smallpt (README). Owen-scrambled
- * Sobol samples of one sequence are stratified jointly, so the deciding
- * samples must come from another scramble, not from the odd indices of
- * the same one. Fewer deciding than estimating samples is as unbiased and
- * cheaper; bench/README.md measures the ratio at equal time. Light-traced
- * splats come only from estimating samples, whose light paths depend on
- * no stopping decision, so they stay unbiased too (total_store).
+ * Adaptive sampling without bias. A pixel that stops on the strength of
+ * its own samples stops more often after a run of dark ones (smallpt's
+ * image was 1.2–2.4 % too dark). Here a pixel draws two independent halves
+ * of samples, H1 (its sampler) and H2 (the same sampler, stream
+ * FILM_SECOND_HALF_STREAM: another Owen scramble and index shuffle, still
+ * a pure function of (pixel, index, dimension, seed)), sample n of each
+ * in turn. At every multiple of ADAPTIVE_STRIDE samples n ≥ min_spp a
+ * running half stops at T = n once its own standard error over √2 (the
+ * pixel averages two halves) is below target_error × its own mean (with a
+ * floor for black pixels); the pixel samples until both stopped (or at
+ * spp). Its value is
+ *     ½ (mean of H1's first T2 samples + mean of H2's first T1 samples).
+ * Unbiased: T2 is a function of H2's samples alone, independent of H1's,
+ * so E[mean of H1's first T2] = Σₙ P(T2 = n) E[mean of H1's first n] = I,
+ * each sample of a scrambled Sobol (or independent) sequence having the
+ * pixel's integral I as its expectation; the same holds for H2 with T1,
+ * and the average of two unbiased estimates is unbiased. Every sample
+ * decides its own half's stop and, until the other half stops, also enters
+ * the value: only a half's samples past the other's stop are spent on
+ * deciding alone (bench/README.md measures this against a separate
+ * deciding stream at 1:1, 1:2 and 1:4). Light paths are traced only by
+ * samples that enter the value (film_half_counts): whether one is traced
+ * depends on the other half only, so the splats stay unbiased too.
  *
  * Splats (light paths seen by the camera, integrator_path.c) land on any
  * pixel. Each tile keeps its own list, made sample index by sample index;
@@ -53,13 +52,11 @@ bool film_init(film *f, int width, int height, bool splats)
     f->height = height;
     size_t n = pixel_count(f);
     f->sums = malloc(n * 3 * sizeof *f->sums);
-    f->deciding_sums = malloc(n * 2 * sizeof *f->deciding_sums);
-    f->deciding_counts = malloc(n * sizeof *f->deciding_counts);
     f->counts = malloc(n * sizeof *f->counts);
     f->converged = malloc(n);
     f->display = malloc(n * 4 * sizeof *f->display);
     pthread_mutex_init(&f->display_lock, NULL);
-    if (!f->sums || !f->deciding_sums || !f->deciding_counts || !f->counts || !f->converged || !f->display ||
+    if (!f->sums || !f->counts || !f->converged || !f->display ||
         !film_set_splats(f, splats)) {
         film_free(f);
         return false;
@@ -73,8 +70,9 @@ void film_free(film *f)
     free(f->sums);
     free(f->splat_sums);
     free(f->totals);
-    free(f->deciding_sums);
-    free(f->deciding_counts);
+    free(f->second_sums);
+    free(f->luminance);
+    free(f->stopped_at);
     free(f->counts);
     free(f->converged);
     free(f->display);
@@ -86,12 +84,15 @@ void film_clear(film *f)
 {
     size_t n = pixel_count(f);
     memset(f->sums, 0, n * 3 * sizeof *f->sums);
-    if (f->splat_sums) {
+    if (f->splat_sums)
         memset(f->splat_sums, 0, n * 3 * sizeof *f->splat_sums);
+    if (f->totals)
         memset(f->totals, 0, n * 3 * sizeof *f->totals);
+    if (film_adaptive(f)) {
+        memset(f->second_sums, 0, n * 3 * sizeof *f->second_sums);
+        memset(f->luminance, 0, n * 4 * sizeof *f->luminance);
+        memset(f->stopped_at, 0, n * 2 * sizeof *f->stopped_at);
     }
-    memset(f->deciding_sums, 0, n * 2 * sizeof *f->deciding_sums);
-    memset(f->deciding_counts, 0, n * sizeof *f->deciding_counts);
     memset(f->counts, 0, n * sizeof *f->counts);
     memset(f->converged, 0, n);
     pthread_mutex_lock(&f->display_lock);
@@ -100,30 +101,65 @@ void film_clear(film *f)
     f->samples_total = 0;
 }
 
+/* The totals exist when the value is not sums / count: with splats or
+ * halves. */
+static bool totals_update(film *f)
+{
+    bool wanted = f->splat_sums || film_adaptive(f);
+    if (wanted == (f->totals != NULL))
+        return true;
+    free(f->totals);
+    f->totals = wanted ? calloc(pixel_count(f) * 3, sizeof *f->totals) : NULL;
+    return f->totals || !wanted;
+}
+
 bool film_set_splats(film *f, bool splats)
 {
-    if (splats == (f->splat_sums != NULL))
+    if (splats != (f->splat_sums != NULL)) {
+        free(f->splat_sums);
+        f->splat_sums = splats ? calloc(pixel_count(f) * 3, sizeof *f->splat_sums) : NULL;
+    }
+    if ((!splats || f->splat_sums) && totals_update(f))
         return true;
     free(f->splat_sums);
-    free(f->totals);
-    f->splat_sums = f->totals = NULL;
-    if (!splats)
-        return true;
-    size_t n = pixel_count(f);
-    f->splat_sums = calloc(n * 3, sizeof *f->splat_sums);
-    f->totals = calloc(n * 3, sizeof *f->totals);
-    if (f->splat_sums && f->totals)
-        return true;
-    free(f->splat_sums);
-    free(f->totals);
-    f->splat_sums = f->totals = NULL;
+    f->splat_sums = NULL;
+    totals_update(f); /* freeing never fails */
     return false;
 }
 
-void film_set_adaptive(film *f, double target_error, int min_spp)
+static void adaptive_free(film *f)
+{
+    free(f->second_sums);
+    free(f->luminance);
+    free(f->stopped_at);
+    f->second_sums = f->luminance = NULL;
+    f->stopped_at = NULL;
+}
+
+bool film_set_adaptive(film *f, double target_error, int min_spp)
 {
     f->target_error = target_error;
     f->min_spp = min_spp;
+    bool wanted = target_error > 0.0;
+    if (wanted != film_adaptive(f)) {
+        adaptive_free(f);
+        if (wanted) {
+            size_t n = pixel_count(f);
+            f->second_sums = malloc(n * 3 * sizeof *f->second_sums);
+            f->luminance = malloc(n * 4 * sizeof *f->luminance);
+            f->stopped_at = malloc(n * 2 * sizeof *f->stopped_at);
+            if (!f->second_sums || !f->luminance || !f->stopped_at)
+                adaptive_free(f);
+        }
+    }
+    bool ok = wanted == film_adaptive(f) && totals_update(f);
+    if (!ok) {
+        adaptive_free(f);
+        f->target_error = 0.0;
+        totals_update(f);
+    }
+    film_clear(f);
+    return ok;
 }
 
 bool film_pixel_active(const film *f, size_t p, uint32_t spp)
@@ -139,30 +175,38 @@ void film_add_sample(film *f, size_t p, rt_vec3 L)
     f->counts[p]++;
 }
 
-bool film_wants_deciding_sample(const film *f, size_t p)
+/* The stopping rule of one half, on its own n samples (see the top). */
+static bool half_converged(const film *f, const double *luminance, uint32_t n)
 {
-    return f->target_error > 0.0 && !f->converged[p] && f->counts[p] % FILM_DECIDING_RATIO == 0;
-}
-
-/* The stopping rule, on the deciding samples only (see the top). */
-static bool pixel_converged(const film *f, size_t p)
-{
-    uint32_t n = f->counts[p], m = f->deciding_counts[p];
-    if (n < (uint32_t)f->min_spp || n % ADAPTIVE_STRIDE != 0 || m < 2)
+    if (n < (uint32_t)f->min_spp || n % ADAPTIVE_STRIDE != 0 || n < 2)
         return false;
-    double mean = f->deciding_sums[2 * p] / m;
-    double spread2 = fmax(0.0, f->deciding_sums[2 * p + 1] / m - mean * mean) * m / (m - 1);
-    double standard_error = sqrt(spread2 / n);
-    return standard_error <= f->target_error * fmax(mean, ADAPTIVE_BLACK_LEVEL);
+    double mean = luminance[0] / n;
+    double variance_of_mean = fmax(0.0, luminance[1] / n - mean * mean) / (n - 1);
+    return sqrt(0.5 * variance_of_mean) <= f->target_error * fmax(mean, ADAPTIVE_BLACK_LEVEL);
 }
 
-void film_add_deciding_sample(film *f, size_t p, rt_vec3 L)
+void film_add_halves(film *f, size_t p, rt_vec3 first, rt_vec3 second)
 {
-    double lum = vec3_luminance(L);
-    f->deciding_sums[2 * p] += lum;
-    f->deciding_sums[2 * p + 1] += lum * lum;
-    f->deciding_counts[p]++;
-    f->converged[p] = pixel_converged(f, p);
+    const rt_vec3 L[2] = {first, second};
+    double *sums[2] = {&f->sums[3 * p], &f->second_sums[3 * p]};
+    uint32_t *stopped = &f->stopped_at[2 * p];
+    uint32_t n = ++f->counts[p];
+    for (int h = 0; h < 2; h++) {
+        if (stopped[1 - h] == 0) { /* the other half still running: this sample counts */
+            sums[h][0] += L[h].x;
+            sums[h][1] += L[h].y;
+            sums[h][2] += L[h].z;
+        }
+        if (stopped[h] == 0) {
+            double *lum = &f->luminance[4 * p + 2 * h], y = vec3_luminance(L[h]);
+            lum[0] += y;
+            lum[1] += y * y;
+        }
+    }
+    for (int h = 0; h < 2; h++)
+        if (stopped[h] == 0 && half_converged(f, &f->luminance[4 * p + 2 * h], n))
+            stopped[h] = n;
+    f->converged[p] = stopped[0] && stopped[1];
 }
 
 void film_splat_push(splat_list *list, uint32_t pixel, uint32_t index, rt_vec3 value)
@@ -181,26 +225,36 @@ void film_splat_push(splat_list *list, uint32_t pixel, uint32_t index, rt_vec3 v
         (splat){pixel, index, {(float)value.x, (float)value.y, (float)value.z}};
 }
 
-/* totals = sums + splats, the splats scaled so that totals / count is the
- * pixel's camera mean plus its light-traced part Σ splats / (light paths
- * per pixel), whatever the pixel's own count (adaptive sampling): a sample
- * slot of every pixel traces a light path, so the light paths so far are
- * samples_total / (W·H) per pixel. With equal counts the scale is exactly
+/* totals = the pixel's value × its count: its camera mean (with halves,
+ * the average of the halves' means over the other half's stop) plus its
+ * light-traced part Σ splats / (light paths per pixel), whatever the
+ * pixel's own count: every sample that enters a value traces a light path
+ * (or its share), so the light paths so far are samples_total / (W·H) per
+ * pixel. Without halves and with equal counts the splats' scale is exactly
  * 1 (integers below 2⁵³). */
 static void total_store(film *f, size_t p)
 {
-    double scale = f->samples_total > 0 ? (double)f->counts[p] * ((double)f->width * f->height) /
+    uint32_t n = f->counts[p];
+    double camera[3] = {f->sums[3 * p], f->sums[3 * p + 1], f->sums[3 * p + 2]};
+    if (film_adaptive(f) && n > 0) {
+        const uint32_t *stopped = &f->stopped_at[2 * p];
+        double first = (double)n / (stopped[1] ? stopped[1] : n);
+        double second = (double)n / (stopped[0] ? stopped[0] : n);
+        for (int c = 0; c < 3; c++)
+            camera[c] = 0.5 * (f->sums[3 * p + c] * first + f->second_sums[3 * p + c] * second);
+    }
+    double scale = f->samples_total > 0 ? (double)n * ((double)f->width * f->height) /
                                               (double)f->samples_total
                                         : 0.0;
     for (int c = 0; c < 3; c++)
-        f->totals[3 * p + c] = f->sums[3 * p + c] + f->splat_sums[3 * p + c] * scale;
+        f->totals[3 * p + c] = camera[c] + (f->splat_sums ? f->splat_sums[3 * p + c] * scale : 0.0);
 }
 
 /* The display's RGBA of pixel p: the sum of its samples (and splats so
  * far) and their count. Under display_lock. */
 static void display_store(film *f, size_t p)
 {
-    const double *sum = f->splat_sums ? &f->totals[3 * p] : &f->sums[3 * p];
+    const double *sum = film_sums(f) + 3 * p;
     float *out = &f->display[4 * p];
     out[0] = (float)sum[0];
     out[1] = (float)sum[1];
@@ -214,7 +268,7 @@ void film_store_rect(film *f, int x0, int y0, int x1, int y1)
     for (int y = y0; y < y1; y++)
         for (int x = x0; x < x1; x++) {
             size_t p = (size_t)y * f->width + x;
-            if (f->splat_sums)
+            if (f->totals)
                 total_store(f, p); /* this pass's splats come at its end */
             display_store(f, p);
         }
@@ -278,7 +332,7 @@ void film_copy_display(film *f, float *rgba)
     pthread_mutex_unlock(&f->display_lock);
 }
 
-const double *film_sums(const film *f) { return f->splat_sums ? f->totals : f->sums; }
+const double *film_sums(const film *f) { return f->totals ? f->totals : f->sums; }
 
 void film_copy_radiance(const film *f, float *rgb)
 {

@@ -86,9 +86,9 @@ static void filter_offset(const render_context *ctx, const sampler *s, double *d
     *dx = *dy = 0.5;
 }
 
-/* Sample `index` of pixel (x, y): an estimating one, or a deciding one from
- * the independent stream adaptive sampling decides on (film.h). */
-static sampler sample_numbers(const rt_renderer *r, int x, int y, uint32_t index, bool deciding)
+/* Sample `index` of pixel (x, y), of its first half of samples or of the
+ * independent second half adaptive sampling draws (film.h). */
+static sampler sample_numbers(const rt_renderer *r, int x, int y, uint32_t index, int half)
 {
     const render_context *ctx = &r->ctx;
     sampler s = {0};
@@ -96,7 +96,7 @@ static sampler sample_numbers(const rt_renderer *r, int x, int y, uint32_t index
         return s;
     sampler_start(&s, ctx->settings.sampler, (uint32_t)(y * r->width + x), index,
                   ctx->settings.seed);
-    return deciding ? sampler_stream(&s, DECIDING_STREAM) : s;
+    return half ? sampler_stream(&s, FILM_SECOND_HALF_STREAM) : s;
 }
 
 static rt_vec3 trace_sample(const rt_renderer *r, int x, int y, const sampler *numbers,
@@ -127,8 +127,8 @@ static rt_vec3 trace_sample(const rt_renderer *r, int x, int y, const sampler *n
     return vec3_splat(0.0);
 }
 
-/* Adds one sample to pixel (x, y), and the deciding sample adaptive
- * sampling may want after it; false once the pixel needs no more. */
+/* Adds sample n to pixel (x, y) (of both halves under adaptive sampling);
+ * false once the pixel needs no more. */
 static bool add_sample(rt_renderer *r, int x, int y, const sphere_subset *spheres,
                        splat_list *splats, work_counts *work)
 {
@@ -136,16 +136,21 @@ static bool add_sample(rt_renderer *r, int x, int y, const sphere_subset *sphere
     size_t p = (size_t)y * r->width + x;
     if (!film_pixel_active(f, p, (uint32_t)r->ctx.plan.samples_per_pixel))
         return false;
-    sampler s = sample_numbers(r, x, y, r->sample_base + film_pixel_count(f, p), false);
-    film_add_sample(f, p, trace_sample(r, x, y, &s, spheres, splats, work));
-    work->samples++;
-    if (film_wants_deciding_sample(f, p)) {
-        /* No splats: the light paths of deciding samples would add to the
-         * image what stopping decisions depend on. */
-        s = sample_numbers(r, x, y, r->sample_base + film_deciding_count(f, p), true);
-        film_add_deciding_sample(f, p, trace_sample(r, x, y, &s, spheres, NULL, work));
-        work->deciding++;
+    uint32_t index = r->sample_base + film_pixel_count(f, p);
+    if (!film_adaptive(f)) {
+        sampler s = sample_numbers(r, x, y, index, 0);
+        film_add_sample(f, p, trace_sample(r, x, y, &s, spheres, splats, work));
+        work->samples++;
+        return true;
     }
+    rt_vec3 L[2];
+    for (int half = 0; half < 2; half++) {
+        bool counts = film_half_counts(f, p, half); /* else it only decides */
+        sampler s = sample_numbers(r, x, y, index, half);
+        L[half] = trace_sample(r, x, y, &s, spheres, counts ? splats : NULL, work);
+        *(counts ? &work->samples : &work->deciding) += 1;
+    }
+    film_add_halves(f, p, L[0], L[1]);
     return true;
 }
 
@@ -184,7 +189,7 @@ static void render_tile_preview(rt_renderer *r, int x0, int y0, int x1, int y1, 
         for (int bx = x0; bx < x1; bx += block) {
             int cx = bx + block / 2 < x1 ? bx + block / 2 : bx;
             int cy = by + block / 2 < y1 ? by + block / 2 : by;
-            sampler s = sample_numbers(r, cx, cy, 0, false);
+            sampler s = sample_numbers(r, cx, cy, 0, 0);
             rt_vec3 L = trace_sample(r, cx, cy, &s, NULL, NULL, work);
             film_display_fill(&r->film, bx, by, bx + block < x1 ? bx + block : x1,
                               by + block < y1 ? by + block : y1, L);
@@ -288,11 +293,19 @@ bool rt_renderer_done(const rt_renderer *r)
 static void clear_accumulation(rt_renderer *r)
 {
     film_clear(&r->film);
-    /* A deterministic scene's one sample is exact: nothing to decide. */
-    film_set_adaptive(&r->film, r->ctx.plan.deterministic ? 0.0 : r->ctx.settings.target_error,
-                      r->ctx.settings.min_spp);
     r->rays_total = r->samples_total = r->deciding_total = r->nonfinite_total = 0;
     r->seconds = 0.0;
+}
+
+/* The film's buffers for this plan: splats, and the halves of adaptive
+ * sampling (a deterministic scene's one sample is exact: nothing to
+ * decide). False when out of memory. */
+static bool film_for_plan(rt_renderer *r)
+{
+    const render_context *ctx = &r->ctx;
+    return film_set_splats(&r->film, ctx->plan.caustic_splats) &&
+           film_set_adaptive(&r->film, ctx->plan.deterministic ? 0.0 : ctx->settings.target_error,
+                             ctx->settings.min_spp);
 }
 
 static integrator_fn integrator_for(rt_integrator_type type)
@@ -319,7 +332,10 @@ rt_status rt_renderer_create(const rt_scene *scene, int threads, rt_renderer **o
     r->width = scene->width;
     r->height = scene->height;
     atomic_init(&r->cancel, false);
-    if (!film_init(&r->film, r->width, r->height, r->ctx.plan.caustic_splats)) {
+    bool film_made = film_init(&r->film, r->width, r->height, r->ctx.plan.caustic_splats);
+    if (!film_made || !film_for_plan(r)) {
+        if (film_made)
+            film_free(&r->film);
         render_context_free(&r->ctx);
         free(r);
         text_format(err->message, RT_ERROR_SIZE, "out of memory for a %d×%d image", scene->width,
@@ -360,10 +376,12 @@ static rt_status reset(rt_renderer *r, bool keep_geometry, rt_error *err)
     render_context_free(&r->ctx);
     r->ctx = fresh;
     r->integrate = integrator_for(scene->integrator.type);
-    if (!film_set_splats(&r->film, r->ctx.plan.caustic_splats)) {
-        /* Keep a consistent renderer: without the buffers it cannot splat. */
-        r->ctx.plan.caustic_splats = false;
-        text_format(err->message, RT_ERROR_SIZE, "out of memory for the light-tracing buffers");
+    if (!film_for_plan(r)) {
+        /* Keep a consistent renderer: without the buffers it cannot splat
+         * (and samples uniformly). */
+        r->ctx.plan.caustic_splats = r->film.splat_sums != NULL;
+        text_format(err->message, RT_ERROR_SIZE,
+                    "out of memory for the light-tracing or adaptive sampling buffers");
         clear_accumulation(r);
         return RT_ERR_NOMEM;
     }

@@ -6,12 +6,11 @@
  * calls take no lock; only the display buffer is shared with other threads
  * (rt_renderer_copy_display) and is written under its lock.
  *
- * Adaptive sampling is unbiased: a pixel's value is the mean of its first N
- * estimating samples, and N is decided by deciding samples alone, drawn
- * from an independent scramble of the sampler (one per FILM_DECIDING_RATIO
- * estimating samples). The stopping time is then independent of the
- * samples averaged, so the mean's expectation is the pixel's integral for
- * every N; film.c gives the argument and the rule. */
+ * Adaptive sampling is unbiased: a pixel draws two independent halves of
+ * samples, each half's own samples decide when it would stop, and each
+ * half's estimate is the mean over as many samples as the OTHER half
+ * decided: a stopping time independent of the samples it averages. film.c
+ * gives the rule and the one-paragraph argument. */
 #ifndef RT_FILM_H
 #define RT_FILM_H
 
@@ -22,14 +21,10 @@
 
 #include "vec3.h"
 
-/* Estimating samples per deciding sample under adaptive sampling (a
- * compile-time choice, -D for measurements: bench/README.md). */
-#ifndef FILM_DECIDING_RATIO
-#define FILM_DECIDING_RATIO 2
-#endif
-
-/* Sampler stream of the deciding samples (sampler_stream). */
-#define DECIDING_STREAM 0x44454349u
+/* Sampler stream of an adaptive pixel's second half (sampler_stream): an
+ * independent scramble of the same sequence, not its odd indices (Owen-
+ * scrambled Sobol points of one sequence are stratified jointly). */
+#define FILM_SECOND_HALF_STREAM 0x48414c46u
 
 /* What a sample adds to some pixel other than its own: a light path's end
  * seen by the camera (light tracing), already divided by the pixel count
@@ -50,11 +45,15 @@ typedef struct film {
     int width, height;
     double *sums;       /* 3 per pixel */
     double *splat_sums; /* 3 per pixel when the render splats, else NULL */
-    double *totals;     /* sums + scaled splat_sums, what film_sums shows */
-    double *deciding_sums;     /* adaptive: Σ luminance, Σ luminance² of the deciding samples */
-    uint32_t *deciding_counts; /* adaptive: deciding samples per pixel */
-    uint32_t *counts;
-    uint8_t *converged; /* adaptive: 1 once the pixel stopped */
+    double *totals;     /* value × count (splats, halves), what film_sums shows */
+    /* Adaptive only (NULL otherwise), per pixel: the second half's RGB sum
+     * (sums holds the first's), Σ luminance and Σ luminance² of each half,
+     * and when each half stopped (its sample count then; 0 = running). */
+    double *second_sums;
+    double *luminance;
+    uint32_t *stopped_at;
+    uint32_t *counts; /* samples per pixel (per half under adaptive sampling) */
+    uint8_t *converged; /* adaptive: 1 once both halves stopped */
     float *display;     /* RGBA per pixel, guarded by display_lock */
     pthread_mutex_t display_lock;
     /* Camera samples of all pixels, set by the renderer after each pass:
@@ -76,27 +75,34 @@ void film_clear(film *f);
  * leaving the film without them. */
 bool film_set_splats(film *f, bool splats);
 
-/* Adaptive sampling from now on: target_error 0 turns it off. */
-void film_set_adaptive(film *f, double target_error, int min_spp);
+/* Adaptive sampling from now on (cleared): target_error 0 turns it off.
+ * False when out of memory for its buffers, leaving it off. */
+bool film_set_adaptive(film *f, double target_error, int min_spp);
+
+static inline bool film_adaptive(const film *f) { return f->stopped_at != NULL; }
 
 /* True while pixel p wants more samples: below `spp` and not converged. */
 bool film_pixel_active(const film *f, size_t p, uint32_t spp);
 
-/* Samples pixel p has (its next sample's index past the renderer's base). */
+/* Samples pixel p has (its next sample's index past the renderer's base;
+ * under adaptive sampling, per half). */
 static inline uint32_t film_pixel_count(const film *f, size_t p) { return f->counts[p]; }
 
-/* Adds an estimating camera sample's radiance to pixel p. */
+/* Adds a camera sample's radiance to pixel p (without adaptive sampling). */
 void film_add_sample(film *f, size_t p, rt_vec3 radiance);
 
-/* Adaptive: true when pixel p, having just taken an estimating sample, is
- * due a deciding sample (index film_deciding_count, stream DECIDING_STREAM,
- * no splats), which film_add_deciding_sample takes; it may stop the pixel. */
-bool film_wants_deciding_sample(const film *f, size_t p);
-void film_add_deciding_sample(film *f, size_t p, rt_vec3 radiance);
-static inline uint32_t film_deciding_count(const film *f, size_t p)
+/* Adaptive: true if the next sample of `half` (0, or 1 for the stream
+ * FILM_SECOND_HALF_STREAM) enters pixel p's value, i.e. the other half has
+ * not stopped yet. Only those samples may splat: the light paths of the
+ * others would add to the image what its stopping decisions depend on. */
+static inline bool film_half_counts(const film *f, size_t p, int half)
 {
-    return f->deciding_counts[p];
+    return f->stopped_at[2 * p + 1 - half] == 0;
 }
+
+/* Adaptive: adds sample n of both halves to pixel p and applies the
+ * stopping rule. */
+void film_add_halves(film *f, size_t p, rt_vec3 first, rt_vec3 second);
 
 /* Appends a splat to a tile's list (integrators call this). */
 void film_splat_push(splat_list *list, uint32_t pixel, uint32_t index, rt_vec3 value);
