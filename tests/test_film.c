@@ -268,11 +268,11 @@ Test(film, adaptive_stops_smooth_pixels_at_min_spp_and_spends_on_noisy_ones)
     rt_renderer_stats_get(r, &st);
     cr_expect_gt(at_min, 0, "no pixel stopped at min_spp");
     cr_expect_gt(past_min, n / 4, "only %zu pixels took more than 64 samples", past_min);
-    uint64_t per_half = 0;
+    uint64_t taken = 0;
     for (size_t p = 0; p < n; p++)
-        per_half += counts[p];
-    cr_expect_lt(per_half, 256u * n / 2, "adaptive took %llu samples per half",
-                 (unsigned long long)per_half);
+        taken += counts[p];
+    cr_expect_lt(taken, 256u * n * 3 / 4, "adaptive took %llu samples",
+                 (unsigned long long)taken);
     cr_expect_lt(st.deciding_samples, st.samples_total, "most samples enter the image");
     rt_renderer_free(r);
     rt_scene_free(&scene);

@@ -10,11 +10,11 @@
  * of samples, H1 (its sampler) and H2 (the same sampler, stream
  * FILM_SECOND_HALF_STREAM: another Owen scramble and index shuffle, still
  * a pure function of (pixel, index, dimension, seed)), sample n of each
- * in turn. At every multiple of ADAPTIVE_STRIDE samples n ≥ min_spp a
- * running half stops at T = n once its own standard error over √2 (the
- * pixel averages two halves) is below target_error × its own mean (with a
- * floor for black pixels); the pixel samples until both stopped (or at
- * spp). Its value is
+ * in turn, so that its count is 2n. At every multiple of ADAPTIVE_STRIDE
+ * samples 2n ≥ min_spp a running half stops at T = n once its own
+ * standard error over √2 (the pixel averages two halves) is below
+ * target_error × its own mean (with a floor for black pixels); the pixel
+ * samples until both stopped (or at spp samples). Its value is
  *     ½ (mean of H1's first T2 samples + mean of H2's first T1 samples).
  * Unbiased: T2 is a function of H2's samples alone, independent of H1's,
  * so E[mean of H1's first T2] = Σₙ P(T2 = n) E[mean of H1's first n] = I,
@@ -24,7 +24,7 @@
  * decides its own half's stop and, until the other half stops, also enters
  * the value: only a half's samples past the other's stop are spent on
  * deciding alone (bench/README.md measures this against a separate
- * deciding stream at 1:1, 1:2 and 1:4). Light paths are traced only by
+ * deciding stream of one sample per two estimating ones). Light paths are traced only by
  * samples that enter the value (film_half_counts): whether one is traced
  * depends on the other half only, so the splats stay unbiased too.
  *
@@ -176,9 +176,9 @@ void film_add_sample(film *f, size_t p, rt_vec3 L)
 }
 
 /* The stopping rule of one half, on its own n samples (see the top). */
-static bool half_converged(const film *f, const double *luminance, uint32_t n)
+static bool half_converged(const film *f, const double *luminance, uint32_t n /* per half */)
 {
-    if (n < (uint32_t)f->min_spp || n % ADAPTIVE_STRIDE != 0 || n < 2)
+    if (2 * n < (uint32_t)f->min_spp || (2 * n) % ADAPTIVE_STRIDE != 0 || n < 2)
         return false;
     double mean = luminance[0] / n;
     double variance_of_mean = fmax(0.0, luminance[1] / n - mean * mean) / (n - 1);
@@ -190,7 +190,8 @@ void film_add_halves(film *f, size_t p, rt_vec3 first, rt_vec3 second)
     const rt_vec3 L[2] = {first, second};
     double *sums[2] = {&f->sums[3 * p], &f->second_sums[3 * p]};
     uint32_t *stopped = &f->stopped_at[2 * p];
-    uint32_t n = ++f->counts[p];
+    f->counts[p] += 2;
+    uint32_t n = f->counts[p] / 2;
     for (int h = 0; h < 2; h++) {
         if (stopped[1 - h] == 0) { /* the other half still running: this sample counts */
             sums[h][0] += L[h].x;
@@ -237,9 +238,11 @@ static void total_store(film *f, size_t p)
     uint32_t n = f->counts[p];
     double camera[3] = {f->sums[3 * p], f->sums[3 * p + 1], f->sums[3 * p + 2]};
     if (film_adaptive(f) && n > 0) {
+        /* value × count = ½ (sum₁ / T₂ + sum₂ / T₁) × 2m, m per half. */
         const uint32_t *stopped = &f->stopped_at[2 * p];
-        double first = (double)n / (stopped[1] ? stopped[1] : n);
-        double second = (double)n / (stopped[0] ? stopped[0] : n);
+        uint32_t m = n / 2;
+        double first = 2.0 * m / (stopped[1] ? stopped[1] : m);
+        double second = 2.0 * m / (stopped[0] ? stopped[0] : m);
         for (int c = 0; c < 3; c++)
             camera[c] = 0.5 * (f->sums[3 * p + c] * first + f->second_sums[3 * p + c] * second);
     }

@@ -136,7 +136,7 @@ static bool add_sample(rt_renderer *r, int x, int y, const sphere_subset *sphere
     size_t p = (size_t)y * r->width + x;
     if (!film_pixel_active(f, p, (uint32_t)r->ctx.plan.samples_per_pixel))
         return false;
-    uint32_t index = r->sample_base + film_pixel_count(f, p);
+    uint32_t index = r->sample_base + film_next_index(f, p);
     if (!film_adaptive(f)) {
         sampler s = sample_numbers(r, x, y, index, 0);
         film_add_sample(f, p, trace_sample(r, x, y, &s, spheres, splats, work));

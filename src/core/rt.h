@@ -300,7 +300,7 @@ rt_ray rt_camera_ray(const rt_camera *camera, int width, int height, double x, d
 typedef struct rt_renderer rt_renderer;
 
 typedef struct rt_render_stats {
-    uint64_t samples_total; /* camera samples traced, all pixels */
+    uint64_t samples_total; /* camera samples traced into the image, all pixels */
     uint64_t deciding_samples; /* adaptive: samples traced only to decide when to stop */
     uint64_t rays_total;    /* every ray traced: camera, shadow, bounce */
     int spp_min, spp_max;   /* per-pixel sample counts so far */
@@ -372,7 +372,9 @@ void rt_renderer_stats_get(const rt_renderer *renderer, rt_render_stats *stats);
 
 /* Thread-safe, also during a render: copies the display buffer, width×height
  * RGBA floats with row 0 at the top, where RGB is the sum of the pixel's
- * samples and A their count (A = 0: nothing yet). Divide to get radiance. */
+ * samples and A their count (A = 0: nothing yet; under adaptive sampling
+ * RGB is the pixel's value × A, A its samples per half). Divide to get
+ * radiance. */
 void rt_renderer_copy_display(rt_renderer *renderer, float *rgba);
 
 /* Mean linear radiance, width×height×3 floats, row 0 at the top. */
@@ -385,7 +387,8 @@ void rt_renderer_copy_radiance(const rt_renderer *renderer, float *rgb);
 void rt_renderer_set_sample_base(rt_renderer *renderer, uint32_t first);
 
 /* Per-pixel double-precision sums and counts (for reducing renders made in
- * several processes): sums is width×height×3, counts width×height. */
+ * several processes): sums is width×height×3, counts width×height; sums /
+ * counts is the pixel's value (adaptive sampling: the value × count). */
 const double *rt_renderer_sums(const rt_renderer *renderer);
 const uint32_t *rt_renderer_counts(const rt_renderer *renderer);
 

@@ -48,11 +48,11 @@ typedef struct film {
     double *totals;     /* value × count (splats, halves), what film_sums shows */
     /* Adaptive only (NULL otherwise), per pixel: the second half's RGB sum
      * (sums holds the first's), Σ luminance and Σ luminance² of each half,
-     * and when each half stopped (its sample count then; 0 = running). */
+     * and when each half stopped (its samples then; 0 = running). */
     double *second_sums;
     double *luminance;
     uint32_t *stopped_at;
-    uint32_t *counts; /* samples per pixel (per half under adaptive sampling) */
+    uint32_t *counts; /* samples per pixel (both halves under adaptive sampling) */
     uint8_t *converged; /* adaptive: 1 once both halves stopped */
     float *display;     /* RGBA per pixel, guarded by display_lock */
     pthread_mutex_t display_lock;
@@ -84,9 +84,12 @@ static inline bool film_adaptive(const film *f) { return f->stopped_at != NULL; 
 /* True while pixel p wants more samples: below `spp` and not converged. */
 bool film_pixel_active(const film *f, size_t p, uint32_t spp);
 
-/* Samples pixel p has (its next sample's index past the renderer's base;
- * under adaptive sampling, per half). */
-static inline uint32_t film_pixel_count(const film *f, size_t p) { return f->counts[p]; }
+/* The index of pixel p's next sample past the renderer's base: its count,
+ * or under adaptive sampling its count per half. */
+static inline uint32_t film_next_index(const film *f, size_t p)
+{
+    return f->stopped_at ? f->counts[p] / 2 : f->counts[p];
+}
 
 /* Adds a camera sample's radiance to pixel p (without adaptive sampling). */
 void film_add_sample(film *f, size_t p, rt_vec3 radiance);
@@ -100,8 +103,8 @@ static inline bool film_half_counts(const film *f, size_t p, int half)
     return f->stopped_at[2 * p + 1 - half] == 0;
 }
 
-/* Adaptive: adds sample n of both halves to pixel p and applies the
- * stopping rule. */
+/* Adaptive: adds sample n of both halves to pixel p (its count grows by 2)
+ * and applies the stopping rule. */
 void film_add_halves(film *f, size_t p, rt_vec3 first, rt_vec3 second);
 
 /* Appends a splat to a tile's list (integrators call this). */
