@@ -166,7 +166,7 @@ Test(scene_cached, tile_subsets_keep_every_camera_hit, .timeout = 60)
         cr_assert_eq(rt_scene_load_file(&scene, paths[s], &err), RT_OK, "%s", err.message);
         scene.width = scene.height = 96;
         render_context ctx;
-        cr_assert_eq(render_context_init(&ctx, &scene, 1, NULL, &err), RT_OK, "%s", err.message);
+        cr_assert_eq(render_context_init(&ctx, &scene, 1, NULL, REUSE_NOTHING, &err), RT_OK, "%s", err.message);
         cr_assert(ctx.camera_cached, "%s", paths[s]);
         uint32_t state = 3;
         long rays = 0, tested = 0;

@@ -221,7 +221,7 @@ Test(triangle, icosphere_far_from_the_origin_is_watertight)
     rt_scene_add_sphere(&scene, &(rt_sphere){vec3_add(far, vec3(-3.9, 0.2, 0.1)), 0.7, 0});
     render_context ctx;
     rt_error err;
-    cr_assert_eq(render_context_init(&ctx, &scene, 2, NULL, &err), RT_OK, "%s", err.message);
+    cr_assert_eq(render_context_init(&ctx, &scene, 2, NULL, REUSE_NOTHING, &err), RT_OK, "%s", err.message);
     rt_vec3 frame = vec3_sub(far, ctx.geometry.origin);
     cr_assert_lt(vec3_max_abs(frame), 10.0, "the render's coordinates are near the objects");
     long misses = count_misses_in(&ctx.geometry, &scene.meshes[0], frame, 1L << 18, 3);

@@ -24,14 +24,14 @@ int render_thread_count(int requested)
 }
 
 rt_status render_context_init(render_context *ctx, const rt_scene *scene, int threads,
-                              scene_geometry *reuse, rt_error *err)
+                              scene_geometry *previous, geometry_reuse reuse, rt_error *err)
 {
     memset(ctx, 0, sizeof *ctx);
     rt_status status = rt_scene_validate(scene, "scene", err);
     if (status != RT_OK)
         return status;
-    /* The objects did not move under `reuse`: its origin keeps its BVH valid. */
-    rt_vec3 origin = reuse ? reuse->origin : scene_rebase_origin(scene);
+    /* The kept triangles' slots are relative to the previous origin. */
+    rt_vec3 origin = reuse != REUSE_NOTHING ? previous->origin : scene_rebase_origin(scene);
     ctx->rebased = scene_rebased(scene, origin);
     if (!ctx->rebased) {
         text_format(err->message, RT_ERROR_SIZE, "scene: out of memory preparing the render");
@@ -42,13 +42,17 @@ rt_status render_context_init(render_context *ctx, const rt_scene *scene, int th
     ctx->settings = scene->integrator;
     camera_frame_init(&ctx->camera, &scene->camera, scene->width, scene->height);
 
-    if (reuse) {
+    if (reuse != REUSE_NOTHING) {
         /* The acceleration structure stays the old context's until this one
          * is complete; only its view of the scene is this one's. */
-        ctx->geometry = *reuse;
+        ctx->geometry = *previous;
         ctx->geometry.scene = scene;
         ctx->geometry.spheres = scene->spheres;
         ctx->geometry_borrowed = true;
+        if (reuse == REUSE_TRIANGLES) {
+            scene_geometry_rebuild_spheres(&ctx->geometry, render_thread_count(threads));
+            ctx->sphere_tree_rebuilt = true;
+        }
     } else if (scene_geometry_build(&ctx->geometry, scene, render_thread_count(threads)) != RT_OK) {
         scene_rebased_free(ctx->rebased);
         ctx->rebased = NULL;
@@ -129,6 +133,8 @@ void render_context_free(render_context *ctx)
     free(ctx->light_origins);
     ctx->light_origins = NULL;
     origin_cache_free(&ctx->camera_origin);
+    if (ctx->geometry_borrowed && ctx->sphere_tree_rebuilt)
+        bvh_free(&ctx->geometry.sphere_tree);
     if (!ctx->geometry_borrowed)
         scene_geometry_free(&ctx->geometry);
     free(ctx->area_lights);

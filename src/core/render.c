@@ -13,6 +13,7 @@
 #include <time.h>
 
 #include "internal/integrator.h"
+#include "internal/scene_rebase.h"
 #include "internal/text.h"
 #include "internal/sampling.h"
 #include "internal/tile_cull.h"
@@ -321,7 +322,7 @@ rt_status rt_renderer_create(const rt_scene *scene, int threads, rt_renderer **o
         text_format(err->message, RT_ERROR_SIZE, "out of memory creating the renderer");
         return RT_ERR_NOMEM;
     }
-    rt_status status = render_context_init(&r->ctx, scene, threads, NULL, err);
+    rt_status status = render_context_init(&r->ctx, scene, threads, NULL, REUSE_NOTHING, err);
     if (status != RT_OK) {
         free(r);
         return status;
@@ -356,7 +357,7 @@ void rt_renderer_free(rt_renderer *r)
     free(r);
 }
 
-static rt_status reset(rt_renderer *r, bool keep_geometry, rt_error *err)
+static rt_status reset(rt_renderer *r, geometry_reuse reuse, rt_error *err)
 {
     const rt_scene *scene = r->scene;
     if (scene->width != r->width || scene->height != r->height) {
@@ -365,12 +366,14 @@ static rt_status reset(rt_renderer *r, bool keep_geometry, rt_error *err)
         return RT_ERR_INVALID;
     }
     render_context fresh;
-    rt_status status = render_context_init(&fresh, scene, r->threads,
-                                           keep_geometry ? &r->ctx.geometry : NULL, err);
+    rt_status status = render_context_init(&fresh, scene, r->threads, &r->ctx.geometry, reuse, err);
     if (status != RT_OK)
         return status; /* the old context stays in place and usable */
-    if (keep_geometry) {
+    if (reuse != REUSE_NOTHING) {
         fresh.geometry_borrowed = false; /* now the new context's own */
+        fresh.sphere_tree_rebuilt = false;
+        if (reuse == REUSE_TRIANGLES)
+            bvh_free(&r->ctx.geometry.sphere_tree); /* the replaced one */
         memset(&r->ctx.geometry, 0, sizeof r->ctx.geometry);
     }
     render_context_free(&r->ctx);
@@ -390,17 +393,19 @@ static rt_status reset(rt_renderer *r, bool keep_geometry, rt_error *err)
     return RT_OK;
 }
 
-rt_status rt_renderer_reset(rt_renderer *r, rt_error *err) { return reset(r, false, err); }
+rt_status rt_renderer_reset(rt_renderer *r, rt_error *err) { return reset(r, REUSE_NOTHING, err); }
 
-rt_status rt_renderer_reset_view(rt_renderer *r, rt_error *err) { return reset(r, true, err); }
+rt_status rt_renderer_reset_view(rt_renderer *r, rt_error *err) { return reset(r, REUSE_ALL, err); }
 
 rt_status rt_renderer_reset_spheres(rt_renderer *r, rt_error *err)
 {
-    if (r->scene->sphere_count != r->ctx.geometry.sphere_count)
-        return reset(r, false, err);
-    /* Before the context is rebuilt: its origin caches query the geometry. */
-    scene_geometry_rebuild_spheres(&r->ctx.geometry, r->threads);
-    return reset(r, true, err);
+    /* The triangles' tree stays valid while its slots' origin is the one a
+     * new renderer would choose, so the picture is a new renderer's. */
+    rt_vec3 origin = scene_rebase_origin(r->scene), kept = r->ctx.geometry.origin;
+    bool same_origin = origin.x == kept.x && origin.y == kept.y && origin.z == kept.z;
+    if (r->scene->sphere_count != r->ctx.geometry.sphere_count || !same_origin)
+        return reset(r, REUSE_NOTHING, err);
+    return reset(r, REUSE_TRIANGLES, err);
 }
 
 void rt_renderer_clear(rt_renderer *r)

@@ -180,7 +180,7 @@ static rt_status build_sphere_tree(scene_geometry *g, int threads)
 
 rt_status scene_geometry_rebuild_spheres(scene_geometry *g, int threads)
 {
-    bvh_free(&g->sphere_tree);
+    g->sphere_tree = (bvh){0};
     g->sphere_bvh = false; /* the linear loop is right whatever happens next */
     g->spheres = g->scene->spheres;
     g->sphere_count = g->scene->sphere_count;

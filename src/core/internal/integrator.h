@@ -16,7 +16,8 @@ typedef struct render_context {
     const rt_scene *scene; /* = rebased: the scene relative to geometry.origin (scene_rebase.h) */
     rt_scene *rebased;
     scene_geometry geometry;
-    bool geometry_borrowed; /* during render_context_init with `reuse` */
+    bool geometry_borrowed;   /* during render_context_init with `reuse` */
+    bool sphere_tree_rebuilt; /* REUSE_TRIANGLES: the sphere tree is this context's own */
     camera_frame camera;
     rt_render_plan plan;
     rt_integrator settings;
@@ -49,11 +50,19 @@ rt_vec3 integrator_direct(const render_context *ctx, const camera_sample *camera
 rt_vec3 integrator_path(const render_context *ctx, const camera_sample *camera,
                         const sampler *s, splat_list *splats, uint64_t *rays);
 
-/* Builds the context and decides the plan (plan.c); frees it. With `reuse`,
- * takes over that geometry (and its BVH) instead of building it, leaving
- * *reuse empty — for edits that do not move objects. */
+/* What render_context_init takes over from the previous context's geometry. */
+typedef enum geometry_reuse {
+    REUSE_NOTHING,  /* build it */
+    REUSE_ALL,      /* no object moved: keep every tree */
+    REUSE_TRIANGLES /* spheres moved (same count, same render origin): a new sphere tree */
+} geometry_reuse;
+
+/* Builds the context and decides the plan (plan.c); frees it. With `reuse`
+ * other than REUSE_NOTHING, takes over `previous` (its BVHs, but for a
+ * rebuilt sphere tree) instead of building it; the caller then empties
+ * *previous, freeing only a sphere tree that was replaced. */
 rt_status render_context_init(render_context *ctx, const rt_scene *scene, int threads,
-                              scene_geometry *reuse, rt_error *err);
+                              scene_geometry *previous, geometry_reuse reuse, rt_error *err);
 void render_context_free(render_context *ctx);
 
 /* `requested` threads, or every core for 0, within 1..RT_MAX_THREADS. */

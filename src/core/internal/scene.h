@@ -76,9 +76,10 @@ rt_status scene_geometry_build_with(scene_geometry *g, const rt_scene *scene, co
 /* Whether this build and this CPU traverse `width`-wide nodes. */
 bool geometry_width_available(int width);
 void scene_geometry_free(scene_geometry *g);
-/* After spheres of g->scene moved or changed size (same count): rebuilds
- * their tree, keeping the triangles'. On failure the spheres fall back to
- * the linear loop, which is still right. */
+/* After spheres of g->scene moved or changed size (same count): a new tree
+ * for them, keeping the triangles'. The previous sphere tree is left to its
+ * owner (not freed). On failure the spheres fall back to the linear loop,
+ * which is still right. */
 rt_status scene_geometry_rebuild_spheres(scene_geometry *g, int threads);
 
 /* Nearest hit in (tmin, tmax), tmin ≥ 0 (lecture 1: "the intersection
