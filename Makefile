@@ -29,7 +29,6 @@ CFLAGS   += -std=c17 $(OPT) -g -Wall -Wextra -Wpedantic -Wshadow -Wstrict-protot
             $(if $(SANITIZE),$(SAN_FLAGS) -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
 LDFLAGS  += -pthread $(if $(SANITIZE),$(SAN_FLAGS))
 CORE_LIBS := -lcjson -lstb -lassimp -lOpenEXRCore -lm
-GL_LIBS   := -lglfw -lGL
 OSMESA_LIBS := -lOSMesa
 TEST_LIBS := -lcriterion
 
@@ -51,21 +50,43 @@ VIEWER_PURE_OBJ := $(call obj,$(VIEWER_PURE))
 VIEWER_GL_OBJ   := $(call obj,$(VIEWER_GL)) $(if $(SHADERS),$(BUILD)/obj/gen/shaders.o)
 TEST_OBJ   := $(call obj,$(TEST_SRC))
 
-HAVE_GLFW := $(shell pkg-config --exists glfw3 2>/dev/null && echo 1)
-PROGRAMS  := $(BUILD)/rt $(if $(and $(HAVE_GLFW),$(VIEWER_MAIN)),$(BUILD)/rtview)
-HAVE_MPI  := $(shell command -v mpicc >/dev/null 2>&1 && echo 1)
-PROGRAMS  += $(if $(HAVE_MPI),$(BUILD)/rt-mpi)
+# ------------------------------------------------------------------ optional front ends
+# build/rtview and build/rt-mpi are built only where their build would work,
+# decided by compiling and linking a tiny program with exactly the flags their
+# build uses: pkg-config knowing glfw3 or mpicc existing is not enough (OpenMPI's
+# runtime without its headers has an mpicc but no mpi.h). Without them `make all`
+# and `make run` build the rest. Goals that only install, clean or re-invoke make
+# skip the probes (`run` and `test` re-invoke make after installing, so that the
+# probes see what was just installed). tests/build/detect.sh checks all this.
+hash := \#
+NO_PROBE_GOALS := clean deps deps-test deps-bench print-packages run test format meshes
+PROBE := $(if $(filter-out $(NO_PROBE_GOALS),$(or $(MAKECMDGOALS),all)),1)
+# probe HEADER,CALL,FLAGS: 1 if a program including HEADER and calling CALL compiles and links.
+probe = $(shell printf '$(hash)include <$(1)>\nint main(void) { $(2); return 0; }\n' | \
+          $(CC) -x c - -o /dev/null $(3) >/dev/null 2>&1 && echo 1)
+
+GLFW_CFLAGS := $(if $(PROBE),$(shell pkg-config --cflags glfw3 2>/dev/null))
+GLFW_LIBS   := $(if $(PROBE),$(shell pkg-config --libs glfw3 2>/dev/null)) -lGL
+HAVE_GLFW   := $(strip $(if $(and $(PROBE),$(VIEWER_MAIN)),$(if $(shell pkg-config --exists glfw3 2>/dev/null && echo 1), \
+                 $(call probe,GLFW/glfw3.h,glfwInit(); glClear(0),$(GLFW_CFLAGS) $(GLFW_LIBS)))))
+
+HAVE_MPICC := $(if $(PROBE),$(shell command -v mpicc >/dev/null 2>&1 && echo 1))
+MPI_CFLAGS := $(if $(HAVE_MPICC),$(shell mpicc -showme:compile 2>/dev/null))
+MPI_LIBS   := $(if $(HAVE_MPICC),$(shell mpicc -showme:link 2>/dev/null))
+HAVE_MPI   := $(if $(HAVE_MPICC),$(call probe,mpi.h,MPI_Init(0, 0); MPI_Finalize(),$(MPI_CFLAGS) $(MPI_LIBS)))
+
+PROGRAMS  := $(BUILD)/rt $(if $(HAVE_GLFW),$(BUILD)/rtview) $(if $(HAVE_MPI),$(BUILD)/rt-mpi)
 
 .PHONY: all run test test-unit test-sanitize test-display test-window bench bench-refs fuzz \
         fuzz-mesh bench-embree meshes \
-        deps deps-test deps-bench print-packages clean format FORCE
+        deps deps-test deps-bench print-packages clean format run-built test-build test-fresh
 .DEFAULT_GOAL := all
 
 all: $(PROGRAMS)
 
 # ------------------------------------------------------------------ deps
 # Debian packages, installed only when missing (apt-get as root, else sudo).
-BUILD_PKGS := gcc make pkg-config libcjson-dev libstb-dev libassimp-dev libopenexr-dev
+BUILD_PKGS := gcc libc6-dev make pkg-config libcjson-dev libstb-dev libassimp-dev libopenexr-dev
 VIEWER_PKGS := libglfw3-dev libgl-dev
 TEST_PKGS  := clang libcriterion-dev libosmesa6-dev xvfb xauth xdotool libclang-rt-14-dev libopenmpi-dev openmpi-bin
 BENCH_PKGS := povray gnuplot-nox valgrind libembree-dev
@@ -91,17 +112,22 @@ deps-bench: deps
 
 # ------------------------------------------------------------------ build
 # Objects depend on the compile command itself, so that a change of CC, OPT
-# or CI rebuilds them.
-FLAGS_STAMP := $(BUILD)/compile-command
-$(FLAGS_STAMP): FORCE
-	@mkdir -p $(@D)
-	@echo '$(CC) $(CPPFLAGS) $(CFLAGS)' | cmp -s - $@ || echo '$(CC) $(CPPFLAGS) $(CFLAGS)' > $@
-FORCE:
+# or CI rebuilds them. The stamp is written when the Makefile is read, from
+# the global flags only: written by a rule, it took the target-specific flags
+# of whichever object asked for it first (rt-mpi's MPI_CFLAGS after
+# `make test-mpi`), and the next `make` rebuilt everything. The MPI objects'
+# own flags have their own stamp. `make -q` works (no FORCE).
+# stamp FILE,TEXT: FILE holds TEXT, rewritten (new mtime) only when TEXT changes.
+stamp = $(shell mkdir -p $(dir $(1)) && { echo '$(2)' | cmp -s - $(1) || echo '$(2)' > $(1); })
+FLAGS_STAMP     := $(BUILD)/compile-command
+MPI_FLAGS_STAMP := $(BUILD)/compile-command-mpi
+$(call stamp,$(FLAGS_STAMP),$(CC) $(CPPFLAGS) $(CFLAGS))
+$(if $(PROBE),$(call stamp,$(MPI_FLAGS_STAMP),$(MPI_CFLAGS)))
 
 # The eight-wide BVH traversal alone is compiled for AVX2; it runs only
 # where the CPU has it (src/core/internal/traverse.h).
 ifneq ($(filter x86_64 amd64,$(shell uname -m)),)
-$(BUILD)/obj/src/core/traverse8.o: CFLAGS += -mavx2
+$(BUILD)/obj/src/core/traverse8.o: private CFLAGS += -mavx2
 endif
 
 $(BUILD)/obj/%.o: %.c $(FLAGS_STAMP)
@@ -135,16 +161,17 @@ $(BUILD)/rt: $(CLI_OBJ) $(BUILD)/librt.a
 	$(CC) $(LDFLAGS) $^ $(CORE_LIBS) -o $@
 
 $(BUILD)/rtview: $(call obj,$(VIEWER_MAIN)) $(VIEWER_PURE_OBJ) $(VIEWER_GL_OBJ) $(BUILD)/librt.a
-	$(CC) $(LDFLAGS) $^ $(GL_LIBS) $(CORE_LIBS) -o $@
+	$(CC) $(LDFLAGS) $^ $(GLFW_LIBS) $(CORE_LIBS) -o $@
+
+$(call obj,$(VIEWER_MAIN)): private CPPFLAGS += $(GLFW_CFLAGS)
 
 # ------------------------------------------------------------------ rt-mpi
 # build/rt-mpi, the MPI front end (src/mpi, docs/mpi.md), built only where
-# OpenMPI's mpicc exists; build/rt and the viewer never link MPI.
+# OpenMPI builds (HAVE_MPI above); build/rt and the viewer never link MPI.
 MPI_OBJ    := $(call obj,$(wildcard src/mpi/*.c))
-MPI_CFLAGS := $(if $(HAVE_MPI),$(shell mpicc -showme:compile 2>/dev/null))
-MPI_LIBS   := $(if $(HAVE_MPI),$(shell mpicc -showme:link 2>/dev/null))
 
-$(MPI_OBJ): CPPFLAGS += $(MPI_CFLAGS)
+$(MPI_OBJ): private CPPFLAGS += $(MPI_CFLAGS)
+$(MPI_OBJ): $(MPI_FLAGS_STAMP)
 
 $(BUILD)/rt-mpi: $(MPI_OBJ) $(BUILD)/librt.a
 	$(CC) $(LDFLAGS) $^ $(MPI_LIBS) $(CORE_LIBS) -o $@
@@ -152,15 +179,29 @@ $(BUILD)/rt-mpi: $(MPI_OBJ) $(BUILD)/librt.a
 # mpirun with 1, 2 and 4 ranks on this machine (tests/mpi/run.sh).
 .PHONY: test-mpi
 test-mpi: $(if $(HAVE_MPI),$(BUILD)/rt-mpi $(BUILD)/rt)
-	$(if $(HAVE_MPI),tests/mpi/run.sh $(BUILD),@echo "no mpicc: rt-mpi not built, its tests skipped")
+	$(if $(HAVE_MPI),tests/mpi/run.sh $(BUILD),@echo "no working OpenMPI (mpicc with mpi.h): rt-mpi not built, its tests skipped")
 
 # ------------------------------------------------------------------ run
-run: deps all
+# Installs first, then re-invokes make: the optional front ends are probed
+# when the sub-make reads this file, after the install (probed by this make,
+# a fresh machine's first `make run` had no viewer). The shipped scenes' data
+# (meshes/) and the optional front ends never stop the run: a failure there is
+# a warning, and the default scene still renders. RUN_ARGS go to rtview
+# (e.g. RUN_ARGS='--frames 60' in scripts), or to `rt render` headless.
+RUN_ARGS ?=
+run: deps
+	@$(MAKE) --no-print-directory meshes || \
+	  echo "rt: warning: meshes/ not prepared (scenes/bunny.json and million.json need it): retry with make meshes"
+	@$(MAKE) --no-print-directory run-built
+
+run-built: $(BUILD)/rt
+	@$(MAKE) --no-print-directory all || \
+	  echo "rt: warning: an optional front end (rtview, rt-mpi) did not build; running build/rt"
 	@if [ -x $(BUILD)/rtview ] && { [ -n "$$DISPLAY" ] || [ -n "$$WAYLAND_DISPLAY" ]; }; then \
-	  $(BUILD)/rtview; \
+	  $(BUILD)/rtview $(RUN_ARGS); \
 	else \
-	  echo "rt: no display (or no viewer built): rendering the default scene headless to out.png"; \
-	  $(BUILD)/rt render -o out.png --stats; \
+	  echo "rt: $(if $(HAVE_GLFW),no display,no viewer built (no working GLFW)): rendering the default scene headless to out.png"; \
+	  $(BUILD)/rt render -o out.png --stats $(RUN_ARGS); \
 	fi
 
 # ------------------------------------------------------------------ tests
@@ -180,6 +221,15 @@ test-unit: $(BUILD)/tests/rt_tests $(BUILD)/rt meshes
 test-display: $(if $(DISPLAY_TEST_SRC),$(BUILD)/tests/display_tests)
 	$(if $(DISPLAY_TEST_SRC),$(BUILD)/tests/display_tests --jobs 1,@echo "no display tests")
 
+# The Makefile's own detection and rebuild rules, with fake tools in PATH
+# (tests/build/run.sh: fast, offline). The slow real check, a fresh Debian 12
+# chroot from the network (root), is `make test-fresh` (tests/build/fresh-debian.sh).
+test-build: all
+	tests/build/run.sh $(BUILD)
+
+test-fresh:
+	tests/build/fresh-debian.sh
+
 test-window: all
 	@if [ -x tests/window/run.sh ]; then tests/window/run.sh $(BUILD); else echo "no window test"; fi
 
@@ -196,6 +246,7 @@ test: deps-test
 	$(MAKE) --no-print-directory test-display
 	$(MAKE) --no-print-directory test-window
 	$(MAKE) --no-print-directory test-mpi
+	$(MAKE) --no-print-directory test-build
 	$(MAKE) --no-print-directory test-sanitize
 
 # ------------------------------------------------------------------ bench, fuzz
@@ -207,13 +258,24 @@ $(BENCH_BIN): $(BUILD)/bench/%: $(BUILD)/obj/bench/%.o $(BUILD)/librt.a
 bench: deps-bench all $(BENCH_BIN)
 	bench/run.sh $(BUILD)
 
-# Meshes for bench-embree and scenes/bunny.json: fetched from Debian
-# (glmark2-data) or generated, never committed.
-meshes: meshes/bunny.obj meshes/million.ply
-meshes/bunny.obj meshes/checker.png:
+# The data of scenes/bunny.json and scenes/million.json (and bench-embree):
+# the bunny fetched from Debian (glmark2-data), the rest made by C tools
+# (no Python needed); never committed. `make run` and `make test` prepare it.
+meshes: meshes/bunny.obj meshes/checker.png meshes/million.ply
+meshes/bunny.obj:
 	scripts/fetch-meshes.sh meshes
-meshes/million.ply: scripts/make-million.py
-	python3 scripts/make-million.py $@
+meshes/checker.png: tools/make_checker.c | $(BUILD)/tools/make_checker
+	@mkdir -p $(@D)
+	$(BUILD)/tools/make_checker $@
+meshes/million.ply: tools/make_million.c | $(BUILD)/tools/make_million
+	@mkdir -p $(@D)
+	$(BUILD)/tools/make_million $@
+$(BUILD)/tools/make_checker: tools/make_checker.c
+	@mkdir -p $(@D)
+	$(CC) -std=c17 -O1 -Wall -Wextra -I/usr/include/stb $< -lstb -o $@
+$(BUILD)/tools/make_million: tools/make_million.c
+	@mkdir -p $(@D)
+	$(CC) -std=c17 -O2 -ffp-contract=off -Wall -Wextra $< -lm -o $@
 
 # Our BVH against Embree 3 on the same meshes and rays (docs/geometry.md).
 $(BUILD)/bench/bench_embree: bench/embree/bench_embree.c $(BUILD)/librt.a

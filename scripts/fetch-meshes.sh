@@ -1,14 +1,13 @@
 #!/usr/bin/env bash
-# Fetches the real meshes the scenes and benchmarks use, from Debian packages,
-# into meshes/ (not committed: the files stay under their packages' licences).
-#   meshes/bunny.obj   Stanford bunny, 69,666 triangles (glmark2-data, models/bunny.obj)
-#   meshes/checker.png the floor texture of scenes/bunny.json (made by make-checker.py)
+# Fetches the Stanford bunny of scenes/bunny.json from a Debian package into
+# meshes/ (not committed: the file stays under its package's licence):
+#   meshes/bunny.obj   69,666 triangles (glmark2-data, models/bunny.obj)
+# The other files of meshes/ are made by C tools (tools/make_checker.c,
+# tools/make_million.c); `make meshes` prepares all of them.
 # Usage: scripts/fetch-meshes.sh [dir]   (default: meshes)
 set -euo pipefail
 dir=${1:-meshes}
 mkdir -p "$dir"
-here=$(dirname "$0")
-[ -s "$dir/checker.png" ] || python3 "$here/make-checker.py" "$dir/checker.png"
 if [ -s "$dir/bunny.obj" ]; then exit 0; fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
