@@ -1,0 +1,120 @@
+#!/usr/bin/env bash
+# tests/build/fresh-debian.sh [REPO] — the README's first steps on a really
+# fresh machine (make test-fresh): a minimal Debian 12 made with mmdebstrap
+# (minbase + git, ca-certificates, make), the repository's HEAD cloned into
+# it, then, in a chroot, as a new user would:
+#   1. make run, no display: renders headless, exit 0, and the viewer was
+#      built in that first run;
+#   2. OpenMPI's runtime without its headers (openmpi-bin alone): make run
+#      still exits 0 and does not try rt-mpi;
+#   3. Xvfb installed and started (xvfb-run): make run opens the window
+#      (RUN_ARGS='--frames 60': rtview quits after 60 frames), exit 0;
+#   4. make test, exit 0.
+# Needs root and the network (Debian's mirror): minutes, so it is not part of
+# make test; tests/build/run.sh checks the same detection offline. Mounts
+# /proc, /sys and /dev into the chroot and always unmounts them (trap), and
+# removes the chroot only when no mount is left under it. Logs and the
+# chroot stay in KEEP=DIR if given. Ends with "N passed, N failed".
+# The chroot's makes get MAKEFLAGS=$FRESH_MAKEFLAGS (default -j2; empty: one job).
+set -uo pipefail
+[ "$(id -u)" = 0 ] || { echo "fresh-debian: needs root (mmdebstrap, chroot, mount)"; exit 2; }
+REPO=$(cd "${1:-$(dirname "$0")/../..}" && pwd)
+COMMIT=$(git -C "$REPO" rev-parse HEAD) || exit 2
+MIRROR=${MIRROR:-http://deb.debian.org/debian}
+JOBS=${FRESH_MAKEFLAGS--j2}
+if ! command -v mmdebstrap >/dev/null; then
+    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq mmdebstrap || exit 2
+fi
+
+WORK=$(mktemp -d /tmp/rt-fresh-XXXXXX)
+ROOTFS=$WORK/rootfs LOGS=$WORK/logs
+mkdir -p "$ROOTFS" "$LOGS"
+passed=0 failed=0
+mounts_under() { awk -v r="$ROOTFS" '$2 == r || index($2, r "/") == 1 { print $2 }' /proc/self/mounts; }
+cleanup() {
+    local m
+    for m in dev sys proc; do
+        mountpoint -q "$ROOTFS/$m" && { umount -R "$ROOTFS/$m" || umount -R -l "$ROOTFS/$m"; }
+    done
+    if [ -n "$(mounts_under)" ]; then
+        echo "fresh-debian: mounts left under $ROOTFS, not removing it:"; mounts_under
+        exit 1
+    fi
+    if [ -n "${KEEP:-}" ]; then
+        mkdir -p "$KEEP" && cp -a "$LOGS" "$KEEP/" && echo "fresh-debian: logs in $KEEP/logs"
+    fi
+    rm -rf --one-file-system "$WORK"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+check() { # check NAME COMMAND...: one named pass/fail line
+    local name=$1; shift
+    if "$@"; then echo "ok   $name"; passed=$((passed + 1)); else echo "FAIL $name"; failed=$((failed + 1)); fi
+}
+# step NAME COMMAND: runs COMMAND in the chroot's clone, logged and timed;
+# sets $status and $seconds.
+step() {
+    local name=$1 start; shift
+    start=$(date +%s)
+    chroot "$ROOTFS" /usr/bin/env -i HOME=/root LANG=C.UTF-8 TERM=dumb MAKEFLAGS="$JOBS" \
+        PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin \
+        /bin/bash -c "cd /root/rt && $*" >"$LOGS/$name.log" 2>&1 </dev/null
+    status=$?
+    seconds=$(($(date +%s) - start))
+    echo "step $name: exit $status in ${seconds} s ($*)"
+}
+
+start=$(date +%s)
+echo "fresh-debian: mmdebstrap bookworm into $ROOTFS (commit $COMMIT)"
+mmdebstrap --variant=minbase --include=git,ca-certificates,make bookworm "$ROOTFS" \
+    "deb $MIRROR bookworm main" "deb $MIRROR bookworm-updates main" \
+    "deb ${MIRROR%/debian}/debian-security bookworm-security main" \
+    >"$LOGS/mmdebstrap.log" 2>&1 </dev/null
+status=$?
+echo "step mmdebstrap: exit $status in $(($(date +%s) - start)) s"
+[ "$status" = 0 ] || { tail -20 "$LOGS/mmdebstrap.log"; echo "0 passed, 1 failed"; exit 1; }
+[ -e /etc/resolv.conf ] && cp -L /etc/resolv.conf "$ROOTFS/etc/resolv.conf.host" &&
+    mv "$ROOTFS/etc/resolv.conf.host" "$ROOTFS/etc/resolv.conf"
+
+mount -t proc proc "$ROOTFS/proc" &&
+    mount --rbind /sys "$ROOTFS/sys" && mount --make-rslave "$ROOTFS/sys" &&
+    mount --rbind /dev "$ROOTFS/dev" && mount --make-rslave "$ROOTFS/dev" ||
+    { echo "fresh-debian: cannot mount /proc, /sys, /dev"; exit 1; }
+
+git clone -q --no-checkout "$REPO" "$ROOTFS/root/rt" && git -C "$ROOTFS/root/rt" checkout -q "$COMMIT" ||
+    { echo "fresh-debian: cannot clone $REPO"; exit 1; }
+R=$ROOTFS/root/rt
+
+# ---------------------------------------------------------------- 1. headless
+step run-headless make run
+check "1. make run without a display: exit 0" test "$status" = 0
+check "1. it rendered headless to out.png" bash -c "grep -q 'no display' '$LOGS/run-headless.log' && [ -s '$R/out.png' ]"
+check "1. its first run built the viewer" test -x "$R/build/rtview"
+check "1. the shipped scenes' meshes are there" \
+    bash -c "[ -s '$R/meshes/bunny.obj' ] && [ -s '$R/meshes/checker.png' ] && [ -s '$R/meshes/million.ply' ]"
+step bunny build/rt render scenes/bunny.json --spp 1 --width 64 --height 48 -q -o bunny.png
+check "1. scenes/bunny.json renders right after make run" test "$status" = 0
+
+# ---------------------------------------------------------------- 2. MPI runtime, no headers
+step mpi-runtime "apt-get install -y -qq --no-install-recommends openmpi-bin >/dev/null && command -v mpicc && make run"
+check "2. openmpi-bin without libopenmpi-dev: make run exit 0" test "$status" = 0
+check "2. ... and rt-mpi was not tried" \
+    bash -c "! grep -q 'src/mpi/' '$LOGS/mpi-runtime.log' && [ ! -e '$R/build/rt-mpi' ]"
+
+# ---------------------------------------------------------------- 3. a display
+step window "apt-get install -y -qq xvfb xauth >/dev/null && LIBGL_ALWAYS_SOFTWARE=1 \
+    xvfb-run -a -s '-screen 0 800x600x24' make run RUN_ARGS='--frames 60'"
+check "3. make run under Xvfb: exit 0" test "$status" = 0
+check "3. ... and it opened the viewer's window" grep -q '^rtview: .*framebuffer [0-9]*×[0-9]*' "$LOGS/window.log"
+
+# ---------------------------------------------------------------- 4. the tests
+step test make test
+check "4. make test: exit 0" test "$status" = 0
+grep -E '^(Synthesis|test-[a-z]*:|window test:)' "$LOGS/test.log" | sed 's/^/     /'
+
+if [ "$failed" != 0 ]; then
+    for f in "$LOGS"/*.log; do echo "---- $(basename "$f") (last 15 lines)"; tail -15 "$f"; done
+fi
+echo "fresh-debian: $passed passed, $failed failed, $(($(date +%s) - start)) s in all"
+[ "$failed" = 0 ]
