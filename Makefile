@@ -1,8 +1,11 @@
 # rt — build, run, test, benchmark. GNU Make; no other build system.
 #
-#   make run     install missing Debian packages, build, start the viewer on the
-#                default scene (or render it headless to out.png without a display)
+#   make run     install missing Debian packages, build, prepare meshes/, start the
+#                viewer on the default scene (or render it headless to out.png
+#                without a display)
 #   make test    install, build, run every test, then again under ASan+UBSan
+#   make         build only (installs nothing): build/rt, and build/rtview and
+#                build/rt-mpi where GLFW and OpenMPI build (probed, see below)
 #   make bench   benchmarks (bench/README.md)    make fuzz   the scene-loader fuzzer
 #
 # Layout: src/core → build/librt.a (no GL), src/cli → build/rt,

@@ -260,7 +260,11 @@ int cli_render(int argc, char **argv)
         status = rt_scene_load_string(&scene, json, strlen(json), "(built-in lecture1.json)", &err);
     }
     if (status != RT_OK) {
-        fprintf(stderr, "rt: %s\n", err.message);
+        /* The shipped scenes' meshes and textures are made, not committed. */
+        const char *hint = status == RT_ERR_IO && strstr(err.message, "meshes/")
+                               ? " (run make meshes: meshes/ is made, not committed)"
+                               : "";
+        fprintf(stderr, "rt: %s%s\n", err.message, hint);
         return EXIT_BAD_INPUT; /* a missing, unreadable or invalid scene */
     }
     rt_scene_apply_overrides(&scene, &(rt_scene_overrides){o.width, o.height, o.spp, o.seed,

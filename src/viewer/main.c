@@ -540,7 +540,11 @@ static int start(app *a)
     rt_error err;
     rt_status status = load_scene(&a->options, &scene, &err);
     if (status != RT_OK) {
-        fprintf(stderr, "rtview: %s\n", err.message);
+        /* The shipped scenes' meshes and textures are made, not committed. */
+        const char *hint = status == RT_ERR_IO && strstr(err.message, "meshes/")
+                               ? " (run make meshes: meshes/ is made, not committed)"
+                               : "";
+        fprintf(stderr, "rtview: %s%s\n", err.message, hint);
         return VIEWER_EXIT_BAD_INPUT;
     }
     if (screenshot_check_dir(a->options.shots_dir, &err) != RT_OK) {
