@@ -60,7 +60,7 @@ TEST_OBJ   := $(call obj,$(TEST_SRC))
 # runtime without its headers has an mpicc but no mpi.h). Without them `make all`
 # and `make run` build the rest. Goals that only install, clean or re-invoke make
 # skip the probes (`run` and `test` re-invoke make after installing, so that the
-# probes see what was just installed). tests/build/detect.sh checks all this.
+# probes see what was just installed). tests/build/run.sh checks all this.
 hash := \#
 NO_PROBE_GOALS := clean deps deps-test deps-bench print-packages run test format meshes
 PROBE := $(if $(filter-out $(NO_PROBE_GOALS),$(or $(MAKECMDGOALS),all)),1)
@@ -190,7 +190,7 @@ test-mpi: $(if $(HAVE_MPI),$(BUILD)/rt-mpi $(BUILD)/rt)
 # a fresh machine's first `make run` had no viewer). The shipped scenes' data
 # (meshes/) and the optional front ends never stop the run: a failure there is
 # a warning, and the default scene still renders. RUN_ARGS go to rtview
-# (e.g. RUN_ARGS='--frames 60' in scripts), or to `rt render` headless.
+# (e.g. RUN_ARGS='--frames 60' in scripts), not to the headless render.
 RUN_ARGS ?=
 run: deps
 	@$(MAKE) --no-print-directory meshes || \
@@ -204,7 +204,7 @@ run-built: $(BUILD)/rt
 	  $(BUILD)/rtview $(RUN_ARGS); \
 	else \
 	  echo "rt: $(if $(HAVE_GLFW),no display,no viewer built (no working GLFW)): rendering the default scene headless to out.png"; \
-	  $(BUILD)/rt render -o out.png --stats $(RUN_ARGS); \
+	  $(BUILD)/rt render -o out.png --stats; \
 	fi
 
 # ------------------------------------------------------------------ tests
