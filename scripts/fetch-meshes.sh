@@ -11,7 +11,9 @@ mkdir -p "$dir"
 if [ -s "$dir/bunny.obj" ]; then exit 0; fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-(cd "$work" && apt-get download glmark2-data >/dev/null)
+# As root, apt would warn that its sandbox user cannot write into $work.
+sandbox=(); [ "$(id -u)" = 0 ] && sandbox=(-o APT::Sandbox::User=root)
+(cd "$work" && apt-get download "${sandbox[@]}" glmark2-data >/dev/null)
 dpkg-deb -x "$work"/glmark2-data_*.deb "$work/x"
 src=$(find "$work/x" -name bunny.obj | head -n 1)
 if [ -z "$src" ]; then
