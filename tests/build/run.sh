@@ -10,7 +10,8 @@
 #     link, and with an mpicc without mpi.h: exit 0, neither rtview nor
 #     rt-mpi; with the real tools (where their Debian packages are installed)
 #     both are built;
-#   - building rt-mpi leaves everything else up to date (`make -q all`).
+#   - building rt-mpi leaves everything else up to date (`make -q all`);
+#   - a shipped scene run before `make meshes`: the message says to run it.
 # A copy of BUILD's objects keeps it fast: only links and the MPI objects
 # are made. Ends with "N passed, N failed".
 set -uo pipefail
@@ -133,6 +134,14 @@ if installed libopenmpi-dev && command -v mpicc >/dev/null; then
 else
     echo "skip real OpenMPI: libopenmpi-dev not installed"
 fi
+
+# ---------------------------------------------------------------- meshes/ not made
+# A shipped scene whose meshes/ is missing: exit 2 and the line says what to run.
+mkdir -p "$WORK/nomeshes/scenes" && cp "$ROOT/scenes/bunny.json" "$WORK/nomeshes/scenes/"
+(cd "$WORK/nomeshes" && "$BUILD/rt" render scenes/bunny.json -q -o out.png) 2>"$WORK/nomeshes.err"
+check "scenes/bunny.json without meshes/: exit 2" test $? = 2
+check "... one line that says to run make meshes" \
+    bash -c "[ \$(wc -l <'$WORK/nomeshes.err') = 1 ] && grep -q '^rt: scenes/bunny.json: .*meshes/.*(run make meshes' '$WORK/nomeshes.err'"
 
 echo "test-build: $passed passed, $failed failed"
 [ "$failed" = 0 ]
