@@ -190,7 +190,7 @@ test-mpi: $(if $(HAVE_MPI),$(BUILD)/rt-mpi $(BUILD)/rt)
 # a fresh machine's first `make run` had no viewer). The shipped scenes' data
 # (meshes/) and the optional front ends never stop the run: a failure there is
 # a warning, and the default scene still renders. RUN_ARGS go to rtview
-# (e.g. RUN_ARGS='--frames 60' in scripts), not to the headless render.
+# (e.g. RUN_ARGS='scenes/cornell.json'), not to the headless render.
 RUN_ARGS ?=
 run: deps
 	@$(MAKE) --no-print-directory meshes || \

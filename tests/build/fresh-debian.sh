@@ -7,8 +7,8 @@
 #      built in that first run;
 #   2. OpenMPI's runtime without its headers (openmpi-bin alone): make run
 #      still exits 0 and does not try rt-mpi;
-#   3. Xvfb installed and started (xvfb-run): make run opens the window
-#      (RUN_ARGS='--frames 60': rtview quits after 60 frames), exit 0;
+#   3. Xvfb installed and started (xvfb-run): make run opens the window,
+#      xdotool finds it and presses Esc, exit 0;
 #   4. make test, exit 0.
 # Needs root and the network (Debian's mirror): minutes, so it is not part of
 # make test; tests/build/run.sh checks the same detection offline. Mounts
@@ -103,10 +103,21 @@ check "2. ... and rt-mpi was not tried" \
     bash -c "! grep -q 'src/mpi/' '$LOGS/mpi-runtime.log' && [ ! -e '$R/build/rt-mpi' ]"
 
 # ---------------------------------------------------------------- 3. a display
-step window "apt-get install -y -qq xvfb xauth >/dev/null && LIBGL_ALWAYS_SOFTWARE=1 \
-    xvfb-run -a -s '-screen 0 800x600x24' make run RUN_ARGS='--frames 60'"
+# xdotool waits for the window titled rtview, then presses Esc in it, as a
+# user closing it would (rtview idles once refined: --frames would not end it).
+cat >"$ROOTFS/root/close-window.sh" <<'EOF2'
+#!/bin/sh
+w=$(timeout 300 xdotool search --sync --name '^rtview' | head -n 1) || exit 1
+echo "close-window: rtview window $w: $(xdotool getwindowname "$w")"
+sleep 2
+xdotool windowfocus --sync "$w" key Escape
+EOF2
+chmod +x "$ROOTFS/root/close-window.sh"
+step window "apt-get install -y -qq xvfb xauth xdotool >/dev/null && LIBGL_ALWAYS_SOFTWARE=1 \
+    xvfb-run -a -s '-screen 0 800x600x24' sh -c '/root/close-window.sh & timeout 600 make run; s=\$?; wait; exit \$s'"
 check "3. make run under Xvfb: exit 0" test "$status" = 0
-check "3. ... and it opened the viewer's window" grep -q '^rtview: .*framebuffer [0-9]*×[0-9]*' "$LOGS/window.log"
+check "3. ... it opened the viewer's window" grep -q '^rtview: .*framebuffer [0-9]*×[0-9]*' "$LOGS/window.log"
+check "3. ... which xdotool found and closed with Esc" grep -q '^close-window: rtview window' "$LOGS/window.log"
 
 # ---------------------------------------------------------------- 4. the tests
 step test make test
