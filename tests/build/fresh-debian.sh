@@ -13,13 +13,14 @@
 # Needs root and the network (Debian's mirror): minutes, so it is not part of
 # make test; tests/build/run.sh checks the same detection offline. Mounts
 # /proc, /sys and /dev into the chroot and always unmounts them (trap), and
-# removes the chroot only when no mount is left under it. Logs and the
-# chroot stay in KEEP=DIR if given. Ends with "N passed, N failed".
+# removes the chroot only when no mount is left under it. Logs are copied
+# to KEEP=DIR if given; COMMIT=REV tries another commit of REPO,
+# SKIP_TEST=1 stops before make test. Ends with "N passed, N failed".
 # The chroot's makes get MAKEFLAGS=$FRESH_MAKEFLAGS (default -j2; empty: one job).
 set -uo pipefail
 [ "$(id -u)" = 0 ] || { echo "fresh-debian: needs root (mmdebstrap, chroot, mount)"; exit 2; }
 REPO=$(cd "${1:-$(dirname "$0")/../..}" && pwd)
-COMMIT=$(git -C "$REPO" rev-parse HEAD) || exit 2
+COMMIT=$(git -C "$REPO" rev-parse "${COMMIT:-HEAD}") || exit 2
 MIRROR=${MIRROR:-http://deb.debian.org/debian}
 JOBS=${FRESH_MAKEFLAGS--j2}
 if ! command -v mmdebstrap >/dev/null; then
@@ -120,9 +121,11 @@ check "3. ... it opened the viewer's window" grep -q '^rtview: .*framebuffer [0-
 check "3. ... which xdotool found and closed with Esc" grep -q '^close-window: rtview window' "$LOGS/window.log"
 
 # ---------------------------------------------------------------- 4. the tests
-step test make test
-check "4. make test: exit 0" test "$status" = 0
-grep -E '^(Synthesis|test-[a-z]*:|window test:)' "$LOGS/test.log" | sed 's/^/     /'
+if [ -z "${SKIP_TEST:-}" ]; then
+    step test make test
+    check "4. make test: exit 0" test "$status" = 0
+    grep -E '(Synthesis|test-[a-z]*:|window test:)' "$LOGS/test.log" | sed 's/^/     /'
+fi
 
 if [ "$failed" != 0 ]; then
     for f in "$LOGS"/*.log; do echo "---- $(basename "$f") (last 15 lines)"; tail -15 "$f"; done
