@@ -32,10 +32,27 @@ ROOTFS=$WORK/rootfs LOGS=$WORK/logs
 mkdir -p "$ROOTFS" "$LOGS"
 passed=0 failed=0
 mounts_under() { awk -v r="$ROOTFS" '$2 == r || index($2, r "/") == 1 { print $2 }' /proc/self/mounts; }
+# Processes still running inside the chroot (ours: Xvfb ending, a daemon).
+chroot_pids() {
+    local p
+    for p in /proc/[0-9]*; do
+        [ "$(readlink "$p/root" 2>/dev/null)" = "$ROOTFS" ] && echo "${p#/proc/}"
+    done
+}
 cleanup() {
-    local m
+    local m pids try
+    pids=$(chroot_pids)
+    if [ -n "$pids" ]; then
+        kill $pids 2>/dev/null; sleep 2
+        pids=$(chroot_pids); [ -n "$pids" ] && kill -KILL $pids 2>/dev/null && sleep 1
+    fi
     for m in dev sys proc; do
-        mountpoint -q "$ROOTFS/$m" && { umount -R "$ROOTFS/$m" || umount -R -l "$ROOTFS/$m"; }
+        for try in 1 2 3 4 5; do
+            mountpoint -q "$ROOTFS/$m" || break
+            umount -R "$ROOTFS/$m" 2>/dev/null || sleep 1
+        done
+        # Still busy: detached now, freed when its last user ends.
+        mountpoint -q "$ROOTFS/$m" && umount -R -l "$ROOTFS/$m"
     done
     if [ -n "$(mounts_under)" ]; then
         echo "fresh-debian: mounts left under $ROOTFS, not removing it:"; mounts_under
@@ -108,7 +125,8 @@ check "2. ... and rt-mpi was not tried" \
 # user closing it would (rtview idles once refined: --frames would not end it).
 cat >"$ROOTFS/root/close-window.sh" <<'EOF2'
 #!/bin/sh
-w=$(timeout 300 xdotool search --sync --name '^rtview' | head -n 1) || exit 1
+w=$(timeout 300 xdotool search --sync --name '^rtview' | head -n 1)
+[ -n "$w" ] || { echo "close-window: no rtview window"; exit 1; }
 echo "close-window: rtview window $w: $(xdotool getwindowname "$w")"
 sleep 2
 xdotool windowfocus --sync "$w" key Escape
@@ -118,7 +136,7 @@ step window "apt-get install -y -qq xvfb xauth xdotool >/dev/null && LIBGL_ALWAY
     xvfb-run -a -s '-screen 0 800x600x24' sh -c '/root/close-window.sh & timeout 600 make run; s=\$?; wait; exit \$s'"
 check "3. make run under Xvfb: exit 0" test "$status" = 0
 check "3. ... it opened the viewer's window" grep -q '^rtview: .*framebuffer [0-9]*×[0-9]*' "$LOGS/window.log"
-check "3. ... which xdotool found and closed with Esc" grep -q '^close-window: rtview window' "$LOGS/window.log"
+check "3. ... which xdotool found and closed with Esc" grep -q '^close-window: rtview window [0-9]' "$LOGS/window.log"
 
 # ---------------------------------------------------------------- 4. the tests
 if [ -z "${SKIP_TEST:-}" ]; then
