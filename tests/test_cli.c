@@ -421,6 +421,44 @@ Test(cli, output_that_is_the_scene_is_refused, .init = make_scratch, .fini = rem
     expect_work_holds("hard.png scene.json soft.pfm", "after the refusals");
 }
 
+/* -o naming a texture the scene reads is refused after the load, before
+ * anything is written: the texture stays as it was. */
+Test(cli, output_that_is_a_texture_of_the_scene_is_refused, .init = make_scratch,
+     .fini = remove_scratch)
+{
+    rt_bin();
+    char scene[128], texture[128], before[4096], after[4096];
+    snprintf(scene, sizeof scene, "%s/scene.json", work);
+    snprintf(texture, sizeof texture, "%s/wood.png", work);
+    FILE *in = fopen("tests/scenes/textures/fuzz-seed-4x4.png", "rb");
+    FILE *out = fopen(texture, "wb");
+    cr_assert(in && out);
+    size_t n = fread(before, 1, sizeof before, in);
+    fwrite(before, 1, n, out);
+    fclose(in);
+    fclose(out);
+    FILE *f = fopen(scene, "wb");
+    cr_assert_not_null(f);
+    fputs("{\"image\": {\"width\": 8, \"height\": 8},"
+          " \"materials\": {\"wood\": {\"type\": \"diffuse\", \"texture\": \"wood.png\"}},"
+          " \"lights\": [{\"type\": \"point\", \"position\": [0, 5, 5], \"power\": 100}],"
+          " \"objects\": [{\"type\": \"plane\", \"point\": [0, -1, 0], \"normal\": [0, 1, 0],"
+          " \"material\": \"wood\"}]}",
+          f);
+    fclose(f);
+    run_result r;
+    run(&r, (const char *const[]){"render", scene, "-q", "-o", texture, NULL});
+    cr_expect_eq(r.status, 2, "exit status %d: %s", r.status, r.err);
+    cr_expect(one_line(r.err), "%s", r.err);
+    cr_expect_not_null(strstr(r.err, "is the input file of a mesh or texture"), "%s", r.err);
+    in = fopen(texture, "rb");
+    cr_assert_not_null(in);
+    cr_expect_eq(fread(after, 1, sizeof after, in), n, "the texture changed size");
+    fclose(in);
+    cr_expect_eq(memcmp(after, before, n), 0, "the texture was changed");
+    expect_work_holds("scene.json wood.png", "after the refusal");
+}
+
 /* A temporary left by a killed writer (its pid is dead) is removed by the
  * next render into the directory; a live process's is kept. */
 Test(cli, killed_writer_leftover_is_cleaned, .init = make_scratch, .fini = remove_scratch)

@@ -307,6 +307,12 @@ static int render_and_write(const render_options *o, rt_image_format format,
     int code = load_scene(o, &scene);
     if (code != EXIT_OK)
         return code;
+    char why[RT_ERROR_SIZE];
+    if (!output_is_not_a_scene_input(o->output, &scene, why, sizeof why)) {
+        fprintf(stderr, "rt render: %s\n", why);
+        rt_scene_free(&scene);
+        return EXIT_BAD_INPUT;
+    }
     rt_scene_apply_overrides(&scene, &(rt_scene_overrides){o->width, o->height, o->spp, o->seed,
                                                            o->time_budget, o->target_error,
                                                            o->sampler, o->light_sampling});

@@ -24,3 +24,15 @@ bool output_is_not_an_input(const char *output, const char *const *inputs, size_
     }
     return true;
 }
+
+bool output_is_not_a_scene_input(const char *output, const rt_scene *scene, char *why,
+                                 size_t why_size)
+{
+    if (!rt_scene_uses_file(scene, output))
+        return true;
+    snprintf(why, why_size,
+             "-o %s: that is the input file of a mesh or texture the scene reads; writing the "
+             "image would destroy it (choose another output name)",
+             output);
+    return false;
+}

@@ -13,6 +13,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "../frontend/files.h"
 #include "rt_mpi.h"
 
 /* Without --chunk: one sample per pixel per chunk. Between chunks the
@@ -71,6 +72,9 @@ static int setup(render_thread *t)
         return EXIT_BAD_INPUT;
     }
     t->scene_loaded = true;
+    if (!output_is_not_a_scene_input(o->output, &t->scene, t->setup_message,
+                                     sizeof t->setup_message))
+        return EXIT_BAD_INPUT;
     rt_scene_apply_overrides(&t->scene, &(rt_scene_overrides){o->width, o->height, o->spp, o->seed,
                                                               o->time_budget, 0.0, o->sampler,
                                                               o->light_sampling});
