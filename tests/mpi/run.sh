@@ -246,7 +246,19 @@ rm -f "$work/i.pfm"
 timeout 60 mpirun --oversubscribe -np 2 "$RT_MPI" render "$SCENE" "${SIZE[@]}" --spp 1000000 \
     -o "$work/i.pfm" 2>"$work/err" &
 job=$!
-sleep 3 # rt-mpi blocks SIGTERM from its first instruction on: only exec must be over
+# rt-mpi blocks SIGTERM from its first instruction on, but a signal that
+# comes while MPI starts the job ends it with nothing written. Wait until
+# both ranks run their own threads (a loaded host can take seconds to start
+# them), then three seconds more, as a user who presses Ctrl-C on a render.
+for _ in $(seq 300); do
+    ready=0
+    for pid in $(pgrep -x rt-mpi); do
+        [ "$(ls "/proc/$pid/task" 2>/dev/null | wc -l)" -ge 3 ] && ready=$((ready + 1))
+    done
+    [ "$ready" -ge 2 ] && break
+    sleep 0.1
+done
+sleep 3
 kill -INT "$job"
 wait "$job"
 status=$?
