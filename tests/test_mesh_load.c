@@ -220,6 +220,34 @@ static void expect_error(const char *path, const char *what)
     rt_scene_free(&scene);
 }
 
+/* A scale or translation that puts vertices past the coordinate limit that
+ * every other position keeps (so no sum rt forms overflows) is refused. */
+Test(mesh_load, placement_beyond_the_coordinate_limit_is_refused, .init = make_dir,
+     .fini = remove_dir)
+{
+    const char *path = write_text("cube.obj", cube_obj());
+    rt_mesh_options o = plain();
+    o.scale = vec3(2e30, 1, 1);
+    rt_scene scene;
+    rt_error err;
+    scene_with_material(&scene);
+    cr_expect_eq(rt_scene_load_mesh(&scene, path, &o, &err), RT_ERR_INVALID);
+    cr_expect_not_null(strstr(err.message, "after the transform: vertex"), "%s", err.message);
+    cr_expect_not_null(strstr(err.message, "within ±1e+30"), "%s", err.message);
+    rt_scene_free(&scene);
+    o = plain();
+    o.translate = vec3(0, -1.5e30, 0);
+    scene_with_material(&scene);
+    cr_expect_eq(rt_scene_load_mesh(&scene, path, &o, &err), RT_ERR_INVALID);
+    cr_expect_not_null(strstr(err.message, "the translation is not a finite number within"), "%s",
+                       err.message);
+    rt_scene_free(&scene);
+    o.scale = vec3(1e29, 1e29, 1e29);
+    o.translate = vec3(0, 0, 0);
+    load_ok(path, &o, &scene);
+    rt_scene_free(&scene);
+}
+
 Test(mesh_load, broken_files_give_clear_errors, .init = make_dir, .fini = remove_dir)
 {
     char missing[128];

@@ -207,7 +207,7 @@ Test(triangle, icosphere_is_watertight_at_its_edges_and_vertices)
 }
 
 /* The icosphere placed at 1e8 (rt_mesh.origin) among two spheres, through
- * the render's own preparation (coordinates rebased, plan.c): its float
+ * the render's own preparation (coordinates rebased, render_context.c): its float
  * vertices stay offsets of a few units, so it is as watertight as at the
  * origin. (Vertices baked into floats at 1e8 would lie on a grid of 8
  * units: the unit sphere would collapse.) */

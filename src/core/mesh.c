@@ -73,18 +73,26 @@ bool mesh_check(const rt_mesh *m, char *problem, size_t size)
         text_format(problem, size, "no triangles");
         return false;
     }
-    if (!isfinite(m->origin.x) || !isfinite(m->origin.y) || !isfinite(m->origin.z)) {
-        text_format(problem, size, "the translation is not a finite number");
+    if (!(vec3_max_abs(m->origin) <= RT_MAX_COORDINATE)) {
+        text_format(problem, size, "the translation is not a finite number within ±%g",
+                    RT_MAX_COORDINATE);
         return false;
     }
+    /* Placed vertices within the coordinate limit too (scene_validate.c
+     * holds every other position to it), so no sum rt forms overflows. */
     for (int v = 0; v < m->vertex_count; v++)
-        for (int a = 0; a < 3; a++)
-            if (!isfinite(m->positions[3 * (size_t)v + a]) ||
-                (m->normals && !isfinite(m->normals[3 * (size_t)v + a]))) {
-                text_format(problem, size, "vertex %d: a %s is not a finite number", v + 1,
-                            isfinite(m->positions[3 * (size_t)v + a]) ? "normal" : "coordinate");
+        for (int a = 0; a < 3; a++) {
+            double p = m->positions[3 * (size_t)v + a];
+            if (!(fabs(p) <= RT_MAX_COORDINATE)) {
+                text_format(problem, size, "vertex %d: a coordinate is not a finite number within ±%g",
+                            v + 1, RT_MAX_COORDINATE);
                 return false;
             }
+            if (m->normals && !isfinite(m->normals[3 * (size_t)v + a])) {
+                text_format(problem, size, "vertex %d: a normal is not a finite number", v + 1);
+                return false;
+            }
+        }
     for (size_t i = 0; i < 3 * (size_t)m->triangle_count; i++)
         if (m->indices[i] >= (uint32_t)m->vertex_count) {
             text_format(problem, size, "triangle %zu: vertex index %u out of range (%d vertices)",

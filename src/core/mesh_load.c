@@ -36,12 +36,9 @@ static rt_status mesh_fail(rt_error *err, rt_status status, const char *name, co
     char detail[RT_ERROR_SIZE];
     va_list args;
     va_start(args, fmt);
-    vsnprintf(detail, sizeof detail, fmt, args);
+    text_vformat(detail, sizeof detail, fmt, args);
     va_end(args);
-    text_format(err->message, RT_ERROR_SIZE, "%s:%s", name, detail);
-    for (char *c = err->message; *c; c++)
-        if ((unsigned char)*c < 0x20)
-            *c = '?';
+    rt_error_format(err, "%s:%s", name, detail);
     return status;
 }
 

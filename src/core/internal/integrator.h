@@ -1,5 +1,5 @@
 /* integrator.h — what every integrator reads during a render (prepared once
- * by plan.c) and the integrators' entry points. */
+ * by render_context.c) and the integrators' entry points. */
 #ifndef RT_INTEGRATOR_H
 #define RT_INTEGRATOR_H
 
@@ -57,7 +57,7 @@ typedef enum geometry_reuse {
     REUSE_TRIANGLES /* spheres moved (same count, same render origin): a new sphere tree */
 } geometry_reuse;
 
-/* Builds the context and decides the plan (plan.c); frees it. With `reuse`
+/* Builds the context and decides the plan (render_context.c); frees it. With `reuse`
  * other than REUSE_NOTHING, takes over `previous` (its BVHs, but for a
  * rebuilt sphere tree) instead of building it; the caller then empties
  * *previous, freeing only a sphere tree that was replaced. */

@@ -42,7 +42,7 @@ typedef struct scene_geometry {
     bvh_node triangle_root;
     uint32_t *mesh_first; /* triangle index of each mesh's first triangle */
     /* The scene position of these coordinates' (0, 0, 0): the render
-     * context builds the geometry from the scene rebased there (plan.c). */
+     * context builds the geometry from the scene rebased there (render_context.c). */
     rt_vec3 origin;
     double build_seconds; /* BVH construction, wall time */
 } scene_geometry;

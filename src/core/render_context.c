@@ -1,5 +1,6 @@
-/* plan.c — looks at the whole scene once and decides what its render needs,
- * so that the hot loops carry no feature checks they can avoid:
+/* render_context.c — the render context: looks at the whole scene once and
+ * decides what its render needs, so that the hot loops carry no feature
+ * checks they can avoid:
  *   - a scene whose every sample gives the same value (direct integrator, no
  *     area light, no jitter, no lens) is rendered with one sample per pixel;
  *   - shadow rays only when asked for and there are lights to shadow;
