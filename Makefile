@@ -8,7 +8,8 @@
 #                build/rt-mpi where GLFW and OpenMPI build (probed, see below)
 #   make bench   benchmarks (bench/README.md)    make fuzz   the scene-loader fuzzer
 #
-# Layout: src/core → build/librt.a (no GL), src/cli → build/rt,
+# Layout: src/core (grouped: film, geometry, transport, io; internal headers in
+# src/core/internal) → build/librt.a (no GL), src/cli → build/rt,
 # src/viewer → build/rtview. Files in src/viewer named gl_*.c hold the GL code
 # (linked with libGL in the viewer, with OSMesa in tests/display); main.c holds
 # the GLFW code; the rest of src/viewer is plain C, unit-tested without a display.
@@ -35,7 +36,7 @@ CORE_LIBS := -lcjson -lstb -lassimp -lOpenEXRCore -lm
 OSMESA_LIBS := -lOSMesa
 TEST_LIBS := -lcriterion
 
-CORE_SRC    := $(wildcard src/core/*.c)
+CORE_SRC    := $(wildcard src/core/*.c src/core/*/*.c)
 CLI_SRC     := $(wildcard src/cli/*.c)
 FRONTEND_SRC := $(wildcard src/frontend/*.c)
 VIEWER_ALL  := $(wildcard src/viewer/*.c)
@@ -131,7 +132,7 @@ $(if $(PROBE),$(call stamp,$(MPI_FLAGS_STAMP),$(MPI_CFLAGS)))
 # The eight-wide BVH traversal alone is compiled for AVX2; it runs only
 # where the CPU has it (src/core/internal/traverse.h).
 ifneq ($(filter x86_64 amd64,$(shell uname -m)),)
-$(BUILD)/obj/src/core/traverse8.o: private CFLAGS += -mavx2
+$(BUILD)/obj/src/core/geometry/traverse8.o: private CFLAGS += -mavx2
 endif
 
 $(BUILD)/obj/%.o: %.c $(FLAGS_STAMP)
@@ -335,7 +336,7 @@ fuzz: deps-test $(BUILD)/fuzz/fuzz_scene_load
 	  $(BUILD)/fuzz/corpus scenes tests/scenes
 
 format:
-	clang-format -i src/*/*.c src/*/*.h src/core/internal/*.h tests/*.c
+	clang-format -i src/*/*.c src/*/*.h src/core/*/*.c src/core/internal/*.h tests/*.c
 
 clean:
 	rm -rf build

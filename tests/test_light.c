@@ -1,4 +1,4 @@
-/* test_light.c — src/core/light.c's set-up: the constraints that spheres
+/* test_light.c — src/core/transport/light.c's set-up: the constraints that spheres
  * cutting or containing a light put on it, found through a BVH, equal those
  * a scan of every sphere for every light finds (the code the BVH replaced,
  * kept here as the reference), field by field and in the same order, up to

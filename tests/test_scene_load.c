@@ -1,4 +1,4 @@
-/* test_scene_load.c — src/core/scene_load.c and scene_validate.c: the table
+/* test_scene_load.c — src/core/io/scene_load.c and scene_validate.c: the table
  * of bad inputs with the exact message each must give, the limits, the files
  * that cannot be read, and the values good scenes load to (lecture1.json read
  * exactly, the defaults of everything left out). */

@@ -1,0 +1,152 @@
+/* image_write_exr.c — OpenEXR output through the OpenEXR Core C API
+ * (libopenexr-dev): one scanline part, 32-bit float R, G, B, ZIP compressed
+ * (lossless, so a file reads back to the very floats written). The library
+ * writes through our own callback into the temporary file image_write.c
+ * opened, so EXR gets the same write-then-rename guarantee as every format. */
+#include <errno.h>
+#include <stdint.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <OpenEXR/openexr.h>
+
+#include "../internal/image_exr.h"
+#include "../internal/text.h"
+
+typedef struct exr_sink {
+    int fd;
+    bool (*cancelled)(void *context); /* asked before each write; NULL: never */
+    void *context;
+    char *why;
+    size_t why_size;
+    bool failed; /* keeps the first (most telling) message */
+} exr_sink;
+
+/* Sets the reason once (the first is the most telling). */
+static void sink_fail(exr_sink *sink, const char *why)
+{
+    if (!sink->failed)
+        text_format(sink->why, sink->why_size, "%s", why);
+    sink->failed = true;
+}
+
+/* Reports through the sink, not through error_cb: the library calls the
+ * error handler with the context locked, where exr_get_user_data would
+ * wait for that lock forever. */
+static int64_t sink_write(exr_const_context_t context, void *user_data, const void *buffer,
+                          uint64_t size, uint64_t offset, exr_stream_error_func_ptr_t error_cb)
+{
+    (void)context;
+    (void)error_cb;
+    exr_sink *sink = user_data;
+    const uint8_t *bytes = buffer;
+    uint64_t done = 0;
+    if (sink->cancelled && sink->cancelled(sink->context)) {
+        sink_fail(sink, "cancelled");
+        return -1;
+    }
+    while (done < size) {
+        ssize_t n = pwrite(sink->fd, bytes + done, size - done, (off_t)(offset + done));
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0) {
+            sink_fail(sink, n < 0 ? strerror(errno) : "short write");
+            return -1;
+        }
+        done += (uint64_t)n;
+    }
+    return (int64_t)size;
+}
+
+/* Replaces the library's default handler, which prints to stderr. It may
+ * run with the context locked (see sink_write), so it keeps nothing; the
+ * sink's reason or the error code's message is reported instead. */
+static void sink_error(exr_const_context_t context, exr_result_t code, const char *message)
+{
+    (void)context;
+    (void)code;
+    (void)message;
+}
+
+static int channel_offset(const char *name)
+{
+    return name[0] == 'R' ? 0 : name[0] == 'G' ? 1 : 2;
+}
+
+/* Encodes the image chunk by chunk (the library picks the scanlines per
+ * chunk: 16 for ZIP), reading our interleaved RGB rows in place. */
+static exr_result_t write_chunks(exr_context_t context, int part, const float *rgb, int width,
+                                 int height)
+{
+    int lines = 1;
+    exr_result_t rv = exr_get_scanlines_per_chunk(context, part, &lines);
+    exr_encode_pipeline_t encoder = EXR_ENCODE_PIPELINE_INITIALIZER;
+    bool started = false;
+    for (int y = 0; rv == EXR_ERR_SUCCESS && y < height; y += lines) {
+        exr_chunk_info_t chunk;
+        rv = exr_write_scanline_chunk_info(context, part, y, &chunk);
+        if (rv != EXR_ERR_SUCCESS)
+            break;
+        rv = started ? exr_encoding_update(context, part, &chunk, &encoder)
+                     : exr_encoding_initialize(context, part, &chunk, &encoder);
+        if (rv != EXR_ERR_SUCCESS)
+            break;
+        for (int c = 0; c < encoder.channel_count; c++) {
+            exr_coding_channel_info_t *channel = &encoder.channels[c];
+            const float *first = &rgb[(size_t)y * width * 3 + channel_offset(channel->channel_name)];
+            channel->encode_from_ptr = (const uint8_t *)first;
+            channel->user_pixel_stride = 3 * sizeof(float);
+            channel->user_line_stride = width * 3 * (int32_t)sizeof(float);
+            channel->user_data_type = EXR_PIXEL_FLOAT;
+            channel->user_bytes_per_element = sizeof(float);
+        }
+        if (!started) {
+            rv = exr_encoding_choose_default_routines(context, part, &encoder);
+            started = true;
+            if (rv != EXR_ERR_SUCCESS)
+                break;
+        }
+        rv = exr_encoding_run(context, part, &encoder);
+    }
+    if (started)
+        exr_encoding_destroy(context, &encoder);
+    return rv;
+}
+
+bool image_write_exr(int fd, const float *rgb, int width, int height,
+                     bool (*cancelled)(void *context), void *cancel_context, char *why,
+                     size_t why_size)
+{
+    exr_sink sink = {.fd = fd, .cancelled = cancelled, .context = cancel_context, .why = why,
+                     .why_size = why_size};
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    init.user_data = &sink;
+    init.write_fn = sink_write;
+    init.error_handler_fn = sink_error;
+    exr_context_t context = NULL;
+    /* With a write function of our own, the name only labels messages. */
+    exr_result_t rv = exr_start_write(&context, "image", EXR_WRITE_FILE_DIRECTLY, &init);
+    int part = 0;
+    if (rv == EXR_ERR_SUCCESS)
+        rv = exr_add_part(context, "rgb", EXR_STORAGE_SCANLINE, &part);
+    if (rv == EXR_ERR_SUCCESS)
+        rv = exr_initialize_required_attr_simple(context, part, width, height,
+                                                 EXR_COMPRESSION_ZIP);
+    /* Radiance is perceptually logarithmic in OpenEXR's terms (pLinear 0),
+     * like every RGB channel. */
+    const char *names[3] = {"R", "G", "B"};
+    for (int c = 0; c < 3 && rv == EXR_ERR_SUCCESS; c++)
+        rv = exr_add_channel(context, part, names[c], EXR_PIXEL_FLOAT,
+                             EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1);
+    if (rv == EXR_ERR_SUCCESS)
+        rv = exr_write_header(context);
+    if (rv == EXR_ERR_SUCCESS)
+        rv = write_chunks(context, part, rgb, width, height);
+    /* exr_finish writes the chunk offset table: it must succeed too. */
+    exr_result_t finished = context ? exr_finish(&context) : rv;
+    if (rv == EXR_ERR_SUCCESS)
+        rv = finished;
+    if (rv != EXR_ERR_SUCCESS && !sink.failed)
+        text_format(why, why_size, "OpenEXR: %s", exr_get_default_error_message(rv));
+    return rv == EXR_ERR_SUCCESS;
+}

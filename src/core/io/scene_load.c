@@ -1,0 +1,486 @@
+/* scene_load.c — JSON scene files to rt_scene, the only place that sees JSON.
+ *
+ * Every value is checked where it is read, and every error names the file,
+ * the JSON path of the value (objects[3].radius) and what was expected. The
+ * format is documented in docs/scene-format.md; unknown keys are errors, so a
+ * typo never silently falls back to a default. */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cJSON.h>
+
+#include "../internal/input_file.h"
+#include "../internal/scene_load.h"
+#include "../internal/vec3.h"
+#include "../internal/text.h"
+#include "../internal/texture.h"
+
+#define MAX_SCENE_FILE_BYTES (256L * 1024 * 1024)
+
+static rt_status load_image(loader *ld, const cJSON *item)
+{
+    static const char *const keys[] = {"width", "height", "comment", NULL};
+    CHECK(json_require_object(ld, item, "image"));
+    CHECK(json_check_keys(ld, item, "image", keys));
+    CHECK(json_read_int(ld, item, "image", "width", 1, RT_MAX_IMAGE_SIDE, &ld->scene->width));
+    CHECK(json_read_int(ld, item, "image", "height", 1, RT_MAX_IMAGE_SIDE, &ld->scene->height));
+    if ((double)ld->scene->width * ld->scene->height > RT_MAX_IMAGE_PIXELS)
+        return json_fail(ld, RT_ERR_INVALID, "image", "%d×%d is more than %u pixels",
+                         ld->scene->width, ld->scene->height, RT_MAX_IMAGE_PIXELS);
+    return RT_OK;
+}
+
+static rt_status load_camera(loader *ld, const cJSON *item)
+{
+    static const char *const keys[] = {"position",       "look_at", "up",         "fov", "aperture",
+                                       "focus_distance", "near",    "near_shape", "comment", NULL};
+    static const char *const near_shapes[] = {"plane", "sphere", NULL};
+    rt_camera *c = &ld->scene->camera;
+    CHECK(json_require_object(ld, item, "camera"));
+    CHECK(json_check_keys(ld, item, "camera", keys));
+    CHECK(json_read_vec3(ld, item, "camera", "position", COORDINATE, &c->position));
+    CHECK(json_read_vec3(ld, item, "camera", "look_at", COORDINATE, &c->look_at));
+    CHECK(json_read_vec3(ld, item, "camera", "up", COORDINATE, &c->up));
+    CHECK(json_read_number(ld, item, "camera", "fov", ANY, &c->fov));
+    CHECK(json_read_number(ld, item, "camera", "aperture", LENGTH, &c->aperture));
+    CHECK(json_read_number(ld, item, "camera", "focus_distance", LENGTH, &c->focus_distance));
+    CHECK(json_read_number(ld, item, "camera", "near", LENGTH, &c->near));
+    int near_shape = (int)c->near_shape;
+    CHECK(json_read_choice(ld, item, "camera", "near_shape", near_shapes, &near_shape));
+    c->near_shape = (rt_near_shape)near_shape;
+    return RT_OK;
+}
+
+static rt_status load_integrator(loader *ld, const cJSON *item)
+{
+    static const char *const keys[] = {
+        "type",   "shadows", "max_depth",    "rr_depth", "light_sampling", "sampler", "filter",
+        "jitter", "spp",     "target_error", "min_spp",  "seed",           "caustics", "caustic_paths", "comment", NULL};
+    static const char *const types[] = {"direct", "path", NULL};
+    static const char *const samplers[] = {"sobol", "independent", NULL};
+    static const char *const filters[] = {"box", "tent", "gaussian", "smallpt", NULL};
+    rt_integrator *in = &ld->scene->integrator;
+    CHECK(json_require_object(ld, item, "integrator"));
+    CHECK(json_check_keys(ld, item, "integrator", keys));
+    int type = (int)in->type, sampler = (int)in->sampler, filter = (int)in->filter;
+    CHECK(json_read_choice(ld, item, "integrator", "type", types, &type));
+    CHECK(json_read_bool(ld, item, "integrator", "shadows", &in->shadows));
+    CHECK(json_read_int(ld, item, "integrator", "max_depth", 1, RT_MAX_DEPTH, &in->max_depth));
+    CHECK(json_read_int(ld, item, "integrator", "rr_depth", 0, RT_MAX_DEPTH, &in->rr_depth));
+    CHECK(json_read_bool(ld, item, "integrator", "light_sampling", &in->light_sampling));
+    CHECK(json_read_bool(ld, item, "integrator", "caustics", &in->caustics));
+    CHECK(json_read_number(ld, item, "integrator", "caustic_paths", ANY, &in->caustic_paths));
+    char shown[TEXT_DOUBLE_SIZE];
+    if (!(in->caustic_paths > 0.0 && in->caustic_paths <= 1.0))
+        return json_fail(ld, RT_ERR_INVALID, "integrator.caustic_paths",
+                         "expected a share of samples in (0, 1], got %s (\"caustics\": false "
+                         "turns light paths off)",
+                         text_double(shown, in->caustic_paths));
+    CHECK(json_read_choice(ld, item, "integrator", "sampler", samplers, &sampler));
+    CHECK(json_read_choice(ld, item, "integrator", "filter", filters, &filter));
+    CHECK(json_read_bool(ld, item, "integrator", "jitter", &in->jitter));
+    CHECK(json_read_int(ld, item, "integrator", "spp", 1, RT_MAX_SPP, &in->spp));
+    CHECK(
+        json_read_number(ld, item, "integrator", "target_error", NON_NEGATIVE, &in->target_error));
+    CHECK(json_read_int(ld, item, "integrator", "min_spp", 1, RT_MAX_SPP, &in->min_spp));
+    int seed = (int)in->seed;
+    CHECK(json_read_int(ld, item, "integrator", "seed", 0, 2147483647L, &seed));
+    in->seed = (uint32_t)seed;
+    in->type = (rt_integrator_type)type;
+    in->sampler = (rt_sampler_type)sampler;
+    in->filter = (rt_filter_type)filter;
+    return RT_OK;
+}
+
+/* "texture": "file.png" or {"file", "wrap", "encoding"}: the albedo is
+ * multiplied by the image (decoded to linear once, here). */
+static rt_status load_material_texture(loader *ld, const cJSON *parent, const char *parent_path,
+                                       int *texture)
+{
+    static const char *const keys[] = {"file", "wrap", "encoding", "comment", NULL};
+    static const char *const wraps[] = {"repeat", "clamp", "mirror", NULL};
+    static const char *const encodings[] = {"srgb", "gamma2.2", "linear", NULL};
+    const cJSON *item = cJSON_GetObjectItemCaseSensitive(parent, "texture");
+    if (!item)
+        return RT_OK;
+    char path[PATH_SIZE];
+    json_child_path(path, parent_path, "texture");
+    const char *file = cJSON_IsString(item) ? item->valuestring : NULL;
+    int wrap = RT_WRAP_REPEAT, encoding = TEXTURE_SRGB;
+    if (!cJSON_IsString(item)) {
+        if (!cJSON_IsObject(item))
+            return json_fail(ld, RT_ERR_INVALID, path, "expected a file name or an object, got %s",
+                             json_type_name(item));
+        CHECK(json_check_keys(ld, item, path, keys));
+        CHECK(json_require(ld, item, path, "file"));
+        const cJSON *f = cJSON_GetObjectItemCaseSensitive(item, "file");
+        file = cJSON_IsString(f) ? f->valuestring : NULL;
+        CHECK(json_read_choice(ld, item, path, "wrap", wraps, &wrap));
+        CHECK(json_read_choice(ld, item, path, "encoding", encodings, &encoding));
+    }
+    if (!file || !file[0])
+        return json_fail(ld, RT_ERR_INVALID, path, "expected a non-empty file name");
+    char *full = scene_relative_path(ld, file), where[RT_ERROR_SIZE];
+    text_format(where, sizeof where, "%s: %s: %s", ld->name, path, file);
+    if (!full)
+        return json_fail(ld, RT_ERR_NOMEM, path, "out of memory");
+    rt_status status = texture_load_file(ld->scene, full, where, file, (rt_wrap)wrap,
+                                         (texture_encoding)encoding, texture, ld->err);
+    free(full);
+    return status;
+}
+
+static rt_status load_material(loader *ld, const cJSON *item, const char *path)
+{
+    static const char *const keys[] = {"type",     "albedo",  "ior",     "fresnel",
+                                       "emission", "texture", "comment", NULL};
+    static const char *const types[] = {"diffuse", "mirror", "dielectric", NULL};
+    static const char *const fresnels[] = {"schlick", "exact", NULL};
+    CHECK(json_require_object(ld, item, path));
+    CHECK(json_check_keys(ld, item, path, keys));
+    CHECK(json_require(ld, item, path, "type"));
+    if (strlen(item->string) >= RT_NAME_SIZE || item->string[0] == '\0')
+        return json_fail(ld, RT_ERR_INVALID, path, "a material name must have 1 to %d characters",
+                         RT_NAME_SIZE - 1);
+    rt_material m = {.type = RT_MATERIAL_DIFFUSE,
+                     .albedo = {0.8, 0.8, 0.8},
+                     .ior = 1.5,
+                     .fresnel = RT_FRESNEL_EXACT};
+    text_format(m.name, sizeof m.name, "%s", item->string);
+    int type = 0, fresnel = (int)m.fresnel;
+    CHECK(json_read_choice(ld, item, path, "type", types, &type));
+    m.type = (rt_material_type)type;
+    if (m.type != RT_MATERIAL_DIFFUSE || cJSON_GetObjectItemCaseSensitive(item, "texture"))
+        m.albedo = vec3_splat(1.0);
+    CHECK(json_read_colour(ld, item, path, "albedo", UNIT_INTERVAL, &m.albedo));
+    CHECK(load_material_texture(ld, item, path, &m.texture));
+    CHECK(json_read_number(ld, item, path, "ior", POSITIVE, &m.ior));
+    CHECK(json_read_choice(ld, item, path, "fresnel", fresnels, &fresnel));
+    m.fresnel = (rt_fresnel)fresnel;
+    CHECK(json_read_colour(ld, item, path, "emission", RADIANCE, &m.emission));
+    if (m.type != RT_MATERIAL_DIELECTRIC && (cJSON_GetObjectItemCaseSensitive(item, "ior") ||
+                                             cJSON_GetObjectItemCaseSensitive(item, "fresnel"))) {
+        char where[PATH_SIZE];
+        json_child_path(where, path,
+                        cJSON_GetObjectItemCaseSensitive(item, "ior") ? "ior" : "fresnel");
+        return json_fail(ld, RT_ERR_INVALID, where, "only a \"dielectric\" material has this key");
+    }
+    if (rt_scene_add_material(ld->scene, &m) < 0)
+        return json_fail(ld, RT_ERR_NOMEM, path, "more than %d materials", RT_MAX_MATERIALS);
+    return RT_OK;
+}
+
+static int compare_material_names(const void *a, const void *b)
+{
+    const material_name *x = a, *y = b;
+    int order = strcmp(x->name, y->name);
+    return order ? order : (x->index > y->index) - (x->index < y->index);
+}
+
+static rt_status load_materials(loader *ld, const cJSON *item)
+{
+    CHECK(json_require_object(ld, item, "materials"));
+    for (const cJSON *m = item->child; m; m = m->next) {
+        char path[PATH_SIZE];
+        json_child_path(path, "materials", m->string);
+        CHECK(load_material(ld, m, path));
+    }
+    int count = ld->scene->material_count;
+    ld->materials_by_name = malloc(sizeof *ld->materials_by_name * (size_t)(count + 1));
+    if (!ld->materials_by_name)
+        return json_fail(ld, RT_ERR_NOMEM, "materials", "out of memory");
+    /* The names point into the JSON tree, which outlives the loading (the
+     * scene's material array may still move as lights add materials). */
+    int i = 0;
+    for (const cJSON *m = item->child; m && i < count; m = m->next, i++)
+        ld->materials_by_name[i] = (material_name){m->string, i};
+    qsort(ld->materials_by_name, (size_t)count, sizeof *ld->materials_by_name,
+          compare_material_names);
+    ld->material_names = count;
+    for (i = 1; i < count; i++)
+        if (strcmp(ld->materials_by_name[i - 1].name, ld->materials_by_name[i].name) == 0) {
+            char path[PATH_SIZE];
+            json_child_path(path, "materials", ld->materials_by_name[i].name);
+            return json_fail(ld, RT_ERR_INVALID, path, "duplicate material name");
+        }
+    return RT_OK;
+}
+
+/* A spherical light is an emissive sphere. Given a power P instead of a
+ * radiance, L = P / (4π² R²): a Lambertian sphere of radiance L emits
+ * π L per unit area over 4π R². */
+static rt_status load_sphere_light(loader *ld, const cJSON *item, const char *path)
+{
+    static const char *const keys[] = {"type",  "center",  "radius", "radiance",
+                                       "power", "comment", NULL};
+    CHECK(json_check_keys(ld, item, path, keys));
+    CHECK(json_require(ld, item, path, "center"));
+    CHECK(json_require(ld, item, path, "radius"));
+    bool has_radiance = cJSON_GetObjectItemCaseSensitive(item, "radiance") != NULL;
+    bool has_power = cJSON_GetObjectItemCaseSensitive(item, "power") != NULL;
+    if (has_radiance == has_power)
+        return json_fail(ld, RT_ERR_INVALID, path, "give exactly one of \"radiance\" or \"power\"");
+    rt_vec3 center = {0, 0, 0}, emission = {0, 0, 0};
+    double radius = 1.0;
+    CHECK(json_read_vec3(ld, item, path, "center", COORDINATE, &center));
+    CHECK(json_read_number(ld, item, path, "radius", RADIUS, &radius));
+    if (has_radiance) {
+        CHECK(json_read_colour(ld, item, path, "radiance", RADIANCE, &emission));
+    } else {
+        rt_vec3 power = {0, 0, 0};
+        CHECK(json_read_colour(ld, item, path, "power", POWER, &power));
+        emission = vec3_scale(power, 1.0 / (4.0 * M_PI * M_PI * radius * radius));
+        if (vec3_max_component(emission) > RT_MAX_RADIANCE) {
+            char where[PATH_SIZE], shown[TEXT_DOUBLE_SIZE];
+            json_child_path(where, path, "power");
+            return json_fail(ld, RT_ERR_INVALID, where,
+                             "the radiance P/(4π²R²) = %g for radius %s is beyond %g, the largest "
+                             "radiance rt takes (so that every pixel stays finite in 32-bit float "
+                             "output)",
+                             vec3_max_component(emission), text_double(shown, radius),
+                             RT_MAX_RADIANCE);
+        }
+    }
+    rt_material m = {.type = RT_MATERIAL_DIFFUSE, .albedo = {0, 0, 0}, .emission = emission};
+    text_format(m.name, sizeof m.name, "(%.50s)", path);
+    int material = rt_scene_add_material(ld->scene, &m);
+    if (material < 0)
+        return json_fail(ld, RT_ERR_NOMEM, path, "more than %d materials", RT_MAX_MATERIALS);
+    return add_sphere(ld, path, center, radius, material);
+}
+
+static rt_status load_light(loader *ld, const cJSON *item, const char *path)
+{
+    static const char *const point_keys[] = {"type", "position", "power", "comment", NULL};
+    static const char *const types[] = {"point", "sphere", NULL};
+    CHECK(json_require_object(ld, item, path));
+    CHECK(json_require(ld, item, path, "type"));
+    int type = 0;
+    CHECK(json_read_choice(ld, item, path, "type", types, &type));
+    if (type == 1)
+        return load_sphere_light(ld, item, path);
+    CHECK(json_check_keys(ld, item, path, point_keys));
+    CHECK(json_require(ld, item, path, "position"));
+    CHECK(json_require(ld, item, path, "power"));
+    rt_point_light light = {{0, 0, 0}, {0, 0, 0}};
+    CHECK(json_read_vec3(ld, item, path, "position", COORDINATE, &light.position));
+    CHECK(json_read_colour(ld, item, path, "power", POWER, &light.power));
+    if (rt_scene_add_point_light(ld->scene, &light) < 0)
+        return json_fail(ld, RT_ERR_NOMEM, path, "more than %d lights", RT_MAX_LIGHTS);
+    return RT_OK;
+}
+
+static rt_status load_array(loader *ld, const cJSON *item, const char *name, int limit,
+                            rt_status (*load_one)(loader *, const cJSON *, const char *))
+{
+    if (!cJSON_IsArray(item))
+        return json_fail(ld, RT_ERR_INVALID, name, "expected an array, got %s",
+                         json_type_name(item));
+    int count = cJSON_GetArraySize(item);
+    if (count > limit)
+        return json_fail(ld, RT_ERR_NOMEM, name, "%d entries, more than the limit of %d", count,
+                         limit);
+    int index = 0;
+    for (const cJSON *entry = item->child; entry; entry = entry->next, index++) {
+        char path[PATH_SIZE];
+        json_index_path(path, name, index);
+        CHECK(load_one(ld, entry, path));
+    }
+    return RT_OK;
+}
+
+/* Entries of `array` whose "type" is `type`. */
+static int count_of_type(const cJSON *array, const char *type)
+{
+    int count = 0;
+    for (const cJSON *entry = array->child; entry; entry = entry->next) {
+        const cJSON *t = cJSON_GetObjectItemCaseSensitive(entry, "type");
+        count += cJSON_IsString(t) && strcmp(t->valuestring, type) == 0;
+    }
+    return count;
+}
+
+/* Each sphere light makes a material and a sphere of its own: checked on
+ * the whole file, so that the message names the real cause (the lights)
+ * rather than whichever entry crosses the limit. */
+static rt_status check_sphere_light_materials(loader *ld, const cJSON *lights)
+{
+    if (!cJSON_IsArray(lights) || cJSON_GetArraySize(lights) > RT_MAX_LIGHTS)
+        return RT_OK; /* load_array's message */
+    int sphere_lights = count_of_type(lights, "sphere");
+    int materials = ld->scene->material_count;
+    if ((long)sphere_lights + materials > RT_MAX_MATERIALS)
+        return json_fail(ld, RT_ERR_NOMEM, "lights",
+                         "%d sphere lights and %d materials: more than the %d materials rt takes "
+                         "(each sphere light makes a material of its own)",
+                         sphere_lights, materials, RT_MAX_MATERIALS);
+    return RT_OK;
+}
+
+static rt_status check_spheres(loader *ld, const cJSON *objects)
+{
+    if (!cJSON_IsArray(objects) || cJSON_GetArraySize(objects) > RT_MAX_OBJECTS)
+        return RT_OK; /* load_array's message */
+    int spheres = count_of_type(objects, "sphere");
+    int sphere_lights = ld->scene->sphere_count;
+    if ((long)spheres + sphere_lights > RT_MAX_OBJECTS)
+        return json_fail(ld, RT_ERR_NOMEM, "objects",
+                         "%d spheres and %d sphere lights: more than the %d spheres rt takes "
+                         "(sphere lights count as spheres)",
+                         spheres, sphere_lights, RT_MAX_OBJECTS);
+    return RT_OK;
+}
+
+static rt_status load_root(loader *ld, const cJSON *root)
+{
+    static const char *const keys[] = {"description", "comment",    "image",     "camera",
+                                       "integrator",  "background", "materials", "lights",
+                                       "objects",     NULL};
+    if (!cJSON_IsObject(root))
+        return json_fail(ld, RT_ERR_INVALID, "", "the top level must be an object, got %s",
+                         json_type_name(root));
+    CHECK(json_check_keys(ld, root, "", keys));
+    const cJSON *description = cJSON_GetObjectItemCaseSensitive(root, "description");
+    if (description) {
+        if (!cJSON_IsString(description))
+            return json_fail(ld, RT_ERR_INVALID, "description", "expected a string, got %s",
+                             json_type_name(description));
+        text_format(ld->scene->description, sizeof ld->scene->description, "%s",
+                    description->valuestring);
+    }
+    const cJSON *comment = cJSON_GetObjectItemCaseSensitive(root, "comment");
+    if (comment && !cJSON_IsString(comment) && !cJSON_IsArray(comment))
+        return json_fail(ld, RT_ERR_INVALID, "comment", "expected a string or an array of strings");
+    const cJSON *section;
+    if ((section = cJSON_GetObjectItemCaseSensitive(root, "image")))
+        CHECK(load_image(ld, section));
+    if ((section = cJSON_GetObjectItemCaseSensitive(root, "camera")))
+        CHECK(load_camera(ld, section));
+    if ((section = cJSON_GetObjectItemCaseSensitive(root, "integrator")))
+        CHECK(load_integrator(ld, section));
+    CHECK(json_read_colour(ld, root, "", "background", RADIANCE, &ld->scene->background));
+    if ((section = cJSON_GetObjectItemCaseSensitive(root, "materials")))
+        CHECK(load_materials(ld, section));
+    if ((section = cJSON_GetObjectItemCaseSensitive(root, "lights"))) {
+        CHECK(check_sphere_light_materials(ld, section));
+        CHECK(load_array(ld, section, "lights", RT_MAX_LIGHTS, load_light));
+    }
+    if ((section = cJSON_GetObjectItemCaseSensitive(root, "objects"))) {
+        CHECK(check_spheres(ld, section));
+        CHECK(load_array(ld, section, "objects", RT_MAX_OBJECTS, load_object));
+    }
+    return rt_scene_validate(ld->scene, ld->name, ld->err);
+}
+
+/* True when the text ends inside a string or with { or [ still open (and no
+ * bracket mismatched before), the mark of a truncated file: cJSON reports
+ * where the unfinished value began, which is often far from the end. */
+static bool ends_open(const char *text, size_t length)
+{
+    char open[CJSON_NESTING_LIMIT];
+    size_t depth = 0;
+    bool in_string = false;
+    for (size_t i = 0; i < length; i++) {
+        char c = text[i];
+        if (in_string) {
+            if (c == '\\')
+                i++;
+            else if (c == '"')
+                in_string = false;
+        } else if (c == '"') {
+            in_string = true;
+        } else if (c == '{' || c == '[') {
+            if (depth == sizeof open)
+                return false;
+            open[depth++] = c;
+        } else if (c == '}' || c == ']') {
+            if (depth == 0 || open[depth - 1] != (c == '}' ? '{' : '['))
+                return false;
+            depth--;
+        }
+    }
+    return in_string || depth > 0;
+}
+
+/* Line and column of a byte offset, for parse errors. */
+static void line_column(const char *text, size_t offset, int *line, int *column)
+{
+    *line = 1;
+    *column = 1;
+    for (size_t i = 0; i < offset; i++) {
+        if (text[i] == '\n') {
+            (*line)++;
+            *column = 1;
+        } else {
+            (*column)++;
+        }
+    }
+}
+
+rt_status rt_scene_load_string(rt_scene *scene, const char *json, size_t length, const char *name,
+                               rt_error *err)
+{
+    rt_scene_init(scene);
+    loader ld = {name ? name : "(scene)", err, scene, NULL, 0};
+    if (memchr(json, '\0', length))
+        return json_fail(&ld, RT_ERR_PARSE, "", "not a JSON text (contains a NUL byte)");
+    const char *end = NULL;
+    cJSON *root = cJSON_ParseWithLengthOpts(json, length, &end, false);
+    if (!root) {
+        size_t offset = end ? (size_t)(end - json) : 0;
+        if (offset > length)
+            offset = length;
+        bool truncated = offset >= length || ends_open(json, length);
+        int line, column;
+        line_column(json, truncated ? length : offset, &line, &column);
+        text_format(err->message, RT_ERROR_SIZE, "%s:%d:%d: %s", ld.name, line, column,
+                    truncated ? "invalid JSON: the file ends early (truncated?)"
+                              : "invalid JSON near here");
+        return RT_ERR_PARSE;
+    }
+    /* Trailing garbage after the top-level value is a sign of a corrupt file. */
+    size_t rest = (size_t)(end - json);
+    while (rest < length &&
+           (json[rest] == ' ' || json[rest] == '\n' || json[rest] == '\r' || json[rest] == '\t'))
+        rest++;
+    rt_status status;
+    if (rest < length) {
+        int line, column;
+        line_column(json, rest, &line, &column);
+        text_format(err->message, RT_ERROR_SIZE, "%s:%d:%d: invalid JSON: text after the end",
+                    ld.name, line, column);
+        status = RT_ERR_PARSE;
+    } else {
+        status = load_root(&ld, root);
+    }
+    cJSON_Delete(root);
+    free(ld.materials_by_name);
+    if (status != RT_OK)
+        rt_scene_free(scene);
+    return status;
+}
+
+rt_status rt_scene_load_file(rt_scene *scene, const char *path, rt_error *err)
+{
+    rt_scene_init(scene);
+    input_file file;
+    rt_status status = input_file_read(&file, path, MAX_SCENE_FILE_BYTES, err, NULL);
+    if (status != RT_OK)
+        return status;
+    if (file.size == 0) {
+        input_file_free(&file);
+        text_format(err->message, RT_ERROR_SIZE, "%s: the file is empty", path);
+        return RT_ERR_PARSE;
+    }
+    status = rt_scene_load_string(scene, (const char *)file.data, file.size, path, err);
+    if (status == RT_OK && !scene_record_input(scene, file.device, file.inode)) {
+        rt_scene_free(scene);
+        text_format(err->message, RT_ERROR_SIZE, "%s: out of memory", path);
+        status = RT_ERR_NOMEM;
+    }
+    input_file_free(&file);
+    return status;
+}

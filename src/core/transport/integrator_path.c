@@ -1,0 +1,337 @@
+/* integrator_path.c — unidirectional path tracing of the rendering equation
+ * (lectures 3 and 4): cosine-weighted BSDF sampling, next-event estimation
+ * toward point lights and spherical lights, multiple importance sampling
+ * with the power heuristic (Veach 1997, ch. 9) between light samples and
+ * emitters hit by BSDF samples, and Russian roulette on the throughput.
+ *
+ * Caustic connections (caustic.h): each sample also traces one light path
+ * L S+ z through mirror and glass spheres, and every diffuse vertex x of
+ * the eye path is joined to its end z; paths x z S+ L that the eye path
+ * itself completes by hitting the light are weighted against those
+ * connections with the power heuristic.
+ *
+ * With light_sampling off the estimator is the smallpt one: emitters count
+ * only when a path hits them. Both estimate the same integral; the tests
+ * check that they agree within their error bars. */
+#include "../internal/integrator.h"
+#include "../internal/material.h"
+#include "../internal/scene.h"
+#include "../internal/sampling.h"
+#include "../internal/shading.h"
+
+static double power_heuristic(double pdf_a, double pdf_b)
+{
+    double a = pdf_a * pdf_a, b = pdf_b * pdf_b;
+    return a / (a + b);
+}
+
+/* One light sample toward every point light and toward one area light
+ * picked uniformly, each weighted against the BSDF's pdf for its direction. */
+static rt_vec3 next_event(const render_context *ctx, const hit *h, rt_vec3 wo, rt_vec3 n_facing,
+                          const rt_material *m, const sampler *s, int bounce, uint64_t *rays)
+{
+    const rt_scene *scene = ctx->scene;
+    rt_vec3 sum = vec3_splat(0.0);
+    rt_vec3 origin = offset_origin(h->point, n_facing, h->scale);
+    for (int i = 0; i < scene->point_light_count; i++) {
+        light_sample ls = point_light_sample(&scene->point_lights[i], origin);
+        rt_vec3 f = material_eval(m, wo, ls.direction, h->shading);
+        if (vec3_is_zero(f) || !shading_side_agrees(h, h->shading, ls.direction))
+            continue;
+        (*rays)++;
+        if (point_light_visible(ctx, i, &ls))
+            sum = vec3_add(sum, vec3_mul(f, ls.radiance));
+    }
+    if (ctx->area_light_count > 0) {
+        int count = ctx->area_light_count;
+        int pick = count == 1 ? 0 : (int)(sampler_get(s, bounce_dim(bounce, DIM_LIGHT_PICK)) * count);
+        if (pick >= count)
+            pick = count - 1;
+        light_sample ls;
+        double u, v;
+        sampler_get2(s, bounce_dim(bounce, DIM_LIGHT_U), &u, &v);
+        /* Sampled from the shadow ray's own origin, so the ray ends just short
+         * of the light whatever the offset (and on a definite side of any
+         * surface the point lies on). */
+        if (area_light_sample(&ctx->area_lights[pick], origin, h->object, u, v, &ls)) {
+            rt_vec3 f = material_eval(m, wo, ls.direction, h->shading);
+            if (!vec3_is_zero(f) && shading_side_agrees(h, h->shading, ls.direction)) {
+                rt_ray shadow = {origin, ls.direction};
+                (*rays)++;
+                if (!scene_occluded(&ctx->geometry, &shadow, ls.distance * (1.0 - 1e-7))) {
+                    double light_pdf = ls.pdf / count;
+                    double weight = power_heuristic(light_pdf, material_pdf(m, wo, ls.direction, h->shading));
+                    sum = vec3_add(sum, vec3_scale(vec3_mul(f, ls.radiance), weight / light_pdf));
+                }
+            }
+        }
+    }
+    return sum;
+}
+
+/* Stream of a sample's light path (sampler_stream). */
+#define CAUSTIC_STREAM 0x4c505448u
+
+/* P_eye / P_light for a path x z S+ L: the eye path draws z from x and the
+ * chain's first direction from z; the light path draws its start and first
+ * direction (`density`); the chain's Jacobian is common to both. */
+static double caustic_ratio(double eye_pdf, double z_pdf, double distance2, double density)
+{
+    return eye_pdf * z_pdf / (distance2 * density);
+}
+
+/* True if nothing blocks the segment between two offset points (a shadow
+ * ray that stops just short of `to`). */
+static bool segment_clear(const render_context *ctx, rt_vec3 from, rt_vec3 to, uint64_t *rays)
+{
+    rt_vec3 segment = vec3_sub(to, from);
+    double length = vec3_norm(segment);
+    rt_ray shadow = {from, vec3_scale(segment, 1.0 / length)};
+    (*rays)++;
+    return !scene_occluded(&ctx->geometry, &shadow, length * (1.0 - 1e-7));
+}
+
+/* What the light path's end z sends toward wo_z of the light that reached
+ * it along lv->wi: f·|cos θi| with z's shading normal, the pdf with which
+ * z's BSDF would draw lv->wi, and |cos θi| on the geometric normal (the
+ * flux the light path carries crossed the geometric surface). False when
+ * nothing goes that way. */
+static bool light_vertex_toward(const render_context *ctx, const light_vertex *lv, rt_vec3 wo_z,
+                                rt_vec3 *f, double *pdf, double *cos_wi)
+{
+    hit z = lv->h;
+    z.shading = hit_shading_normal(&z, wo_z);
+    rt_material textured;
+    const rt_material *m = hit_material(ctx->scene, &z, &textured);
+    *f = material_eval(m, wo_z, lv->wi, z.shading);
+    *pdf = material_pdf(m, wo_z, lv->wi, z.shading);
+    *cos_wi = fabs(vec3_dot(lv->wi, z.normal));
+    return !vec3_is_zero(*f) && shading_side_agrees(&z, z.shading, wo_z) &&
+           shading_side_agrees(&z, z.shading, lv->wi) && *cos_wi > 0.0;
+}
+
+/* The light path's end z joined to the eye path's diffuse vertex h (seen
+ * from wo), MIS-weighted against the eye path continuing to z and on
+ * through the chain; to be multiplied by the throughput reaching h. */
+static rt_vec3 caustic_connect(const render_context *ctx, const hit *h, rt_vec3 wo,
+                               const rt_material *m, const light_vertex *lv, uint64_t *rays)
+{
+    rt_vec3 zero = vec3_splat(0.0);
+    rt_vec3 to_z = vec3_sub(lv->h.point, h->point);
+    double d2 = vec3_norm2(to_z);
+    if (!(d2 > 0.0))
+        return zero;
+    double d = sqrt(d2);
+    rt_vec3 dir = vec3_scale(to_z, 1.0 / d);
+    rt_vec3 f_x = material_eval(m, wo, dir, h->shading);
+    if (vec3_is_zero(f_x) || !shading_side_agrees(h, h->shading, dir))
+        return zero;
+    rt_vec3 wo_z = vec3_neg(dir);
+    rt_vec3 f_z;
+    double z_pdf, cos_wi;
+    if (!light_vertex_toward(ctx, lv, wo_z, &f_z, &z_pdf, &cos_wi))
+        return zero;
+    rt_vec3 origin = offset_origin(h->point, facing_normal(h->normal, vec3_neg(dir)), h->scale);
+    rt_vec3 target = offset_origin(lv->h.point, facing_normal(lv->h.normal, dir), lv->h.scale);
+    if (!segment_clear(ctx, origin, target, rays))
+        return zero;
+    double r = caustic_ratio(material_pdf(m, wo, dir, h->shading), z_pdf, d2, lv->density);
+    double weight = 1.0 / (1.0 + r * r);
+    double geometry = fabs(vec3_dot(wo_z, lv->h.normal)) / (d2 * cos_wi);
+    return vec3_scale(vec3_mul(vec3_mul(f_x, f_z), lv->beta), geometry * weight);
+}
+
+/* The density, per unit area at p, with which the camera's samples (over
+ * all pixels, as many per pixel as light paths per pixel) reach p:
+ * d²/(W·H·r²·cos³θ) for image distance d in pixels, times p's cosine. The
+ * cosine cancels against the light path's and is left out, as in
+ * caustic_ratio. */
+static double camera_density(const camera_frame *cam, const rt_scene *scene, rt_vec3 p,
+                             double *r2_out, double *cos_out)
+{
+    rt_vec3 v = vec3_sub(p, cam->position);
+    double r2 = vec3_norm2(v);
+    double cos_theta = vec3_dot(v, cam->forward) / sqrt(r2);
+    *r2_out = r2;
+    *cos_out = cos_theta;
+    if (!(cos_theta > 0.0))
+        return 0.0;
+    return cam->image_distance * cam->image_distance /
+           ((double)scene->width * scene->height * r2 * cos_theta * cos_theta * cos_theta);
+}
+
+/* Light tracing: the light path's end z seen by the camera, splatted with
+ * the pixel filter onto the pixels whose samples could have seen it. */
+static void caustic_splat(const render_context *ctx, const light_vertex *lv, uint32_t index,
+                          splat_list *splats, uint64_t *rays)
+{
+    const camera_frame *cam = &ctx->camera;
+    const rt_scene *scene = ctx->scene;
+    double r2, cos_theta;
+    double density = camera_density(cam, scene, lv->h.point, &r2, &cos_theta);
+    if (!(density > 0.0))
+        return;
+    rt_vec3 v = vec3_sub(lv->h.point, cam->position);
+    double r = sqrt(r2);
+    rt_vec3 dir = vec3_scale(v, 1.0 / r); /* camera → z */
+    double along = r * cos_theta;
+    double start_distance = camera_near_distance(cam, cos_theta);
+    if (r <= start_distance)
+        return; /* before the near plane or sphere, where camera rays start */
+    double px = cam->half_width + vec3_dot(v, cam->right) * cam->image_distance / along;
+    double py = cam->half_height - vec3_dot(v, cam->up) * cam->image_distance / along;
+    rt_filter_type filter = ctx->settings.filter;
+    double radius = pixel_filter_radius(filter);
+    if (!(px > -radius && px < scene->width + radius && py > -radius && py < scene->height + radius))
+        return;
+    rt_vec3 wo_z = vec3_neg(dir);
+    rt_vec3 f_z;
+    double z_pdf, cos_wi;
+    if (!light_vertex_toward(ctx, lv, wo_z, &f_z, &z_pdf, &cos_wi))
+        return;
+    rt_vec3 start = vec3_madd(cam->position, dir, start_distance);
+    rt_vec3 origin = offset_origin(lv->h.point, facing_normal(lv->h.normal, dir), lv->h.scale);
+    if (!segment_clear(ctx, origin, start, rays))
+        return;
+    double ratio = density * z_pdf / lv->density;
+    double weight = 1.0 / (1.0 + ratio * ratio);
+    /* Importance of a pinhole in pixel units, d²/(r²cos³θ), and |cos| at z:
+     * then one share of the W·H light paths a sample index has. */
+    double scale = fabs(vec3_dot(wo_z, lv->h.normal)) / cos_wi * cam->image_distance *
+                   cam->image_distance / (r2 * cos_theta * cos_theta * cos_theta) * weight /
+                   ((double)scene->width * scene->height);
+    rt_vec3 value = vec3_scale(vec3_mul(f_z, lv->beta), scale);
+    int x0 = (int)floor(px - radius), y0 = (int)floor(py - radius);
+    for (int y = y0 < 0 ? 0 : y0; y <= (int)(py + radius) && y < scene->height; y++) {
+        double wy = pixel_filter_pdf(filter, py - (y + 0.5));
+        for (int x = x0 < 0 ? 0 : x0; wy > 0.0 && x <= (int)(px + radius) && x < scene->width; x++) {
+            double wx = pixel_filter_pdf(filter, px - (x + 0.5));
+            if (wx > 0.0)
+                film_splat_push(splats, (uint32_t)(y * scene->width + x), index,
+                                vec3_scale(value, wx * wy));
+        }
+    }
+}
+
+rt_vec3 integrator_path(const render_context *ctx, const camera_sample *camera,
+                        const sampler *s, splat_list *splats, uint64_t *rays)
+{
+    const rt_ray *camera_ray = &camera->ray;
+    const rt_scene *scene = ctx->scene;
+    const bool nee = ctx->plan.light_sampling;
+    rt_vec3 radiance = vec3_splat(0.0), throughput = vec3_splat(1.0);
+    rt_ray ray = *camera_ray;
+    bool specular_before = true; /* the camera "sees" emitters with full weight */
+    double bsdf_pdf_before = 0.0;
+    rt_vec3 point_before = ray.origin;
+    int object_before = -1;
+    /* Caustic connections: the sample's light path, and for a chain z S+
+     * the eye path is following, P_eye/P_light's known factors. */
+    light_vertex lv;
+    bool have_light_vertex = false;
+    if (ctx->caustics.pair_count > 0) {
+        /* Hashed numbers: stratifying the light paths measured no better
+         * (relMSE 0.0486 either way on cornell at 16 spp) and Sobol
+         * coordinates cost ~3× a hash. */
+        sampler ls = sampler_stream(s, CAUSTIC_STREAM);
+        ls.type = RT_SAMPLER_INDEPENDENT;
+        have_light_vertex = caustic_path_trace(&ctx->caustics, &ctx->geometry, scene,
+                                               ctx->area_lights, &ls, &lv, rays);
+        if (have_light_vertex && splats)
+            caustic_splat(ctx, &lv, s->index, splats, rays);
+    }
+    bool caustic_chain = false;    /* at a chain z S+ that a connection could make */
+    double caustic_factor = 0.0;   /* eye pdf of z · pdf of z's direction / |x − z|² */
+    bool diffuse_before = false;   /* the previous vertex was diffuse */
+    rt_vec3 diffuse_point = ray.origin;
+    /* max_depth counts scattering events, as in pbrt: 1 is direct light. The
+     * segment after the last event is still traced for the emitter it may
+     * hit, which is the BSDF half of that event's MIS pair. */
+    for (int bounce = 0;; bounce++) {
+        (*rays)++;
+        hit h;
+        /* The bounce's BSDF numbers do not depend on the hit: drawn first,
+         * their scrambles overlap the intersection instead of following it
+         * (2–4 % of a path-traced sample, same numbers). */
+        double u, v;
+        sampler_get2(s, bounce_dim(bounce, DIM_BSDF_U), &u, &v);
+        if (!context_intersect(ctx, &ray, bounce == 0 ? camera : NULL, &h)) {
+            radiance = vec3_add(radiance, vec3_mul(throughput, scene->background));
+            break;
+        }
+        rt_material textured;
+        const rt_material *m = hit_material(scene, &h, &textured);
+        if (!vec3_is_zero(m->emission)) {
+            int light = h.object >= 0 ? ctx->light_of_sphere[h.object] : -1;
+            double weight = 1.0;
+            if (nee && !specular_before && light >= 0) {
+                double light_pdf = area_light_pdf(&ctx->area_lights[light], point_before,
+                                                  object_before, ray.direction) /
+                                   ctx->area_light_count;
+                weight = power_heuristic(bsdf_pdf_before, light_pdf);
+            } else if (caustic_chain && specular_before && light >= 0 &&
+                       vec3_dot(ray.direction, h.normal) < 0.0) {
+                double density = caustic_density(&ctx->caustics, ctx->area_lights, light,
+                                                 object_before, h.point, vec3_neg(ray.direction),
+                                                 scene);
+                if (density > 0.0) {
+                    double r = caustic_factor / density;
+                    weight = r * r / (1.0 + r * r);
+                }
+            }
+            radiance = vec3_add(radiance, vec3_scale(vec3_mul(throughput, m->emission), weight));
+        }
+        if (bounce == ctx->plan.max_depth)
+            break;
+        rt_vec3 wo = vec3_neg(ray.direction);
+        h.shading = hit_shading_normal(&h, wo);
+        rt_vec3 n_facing = facing_normal(h.normal, ray.direction);
+        if (nee && !material_is_specular(m))
+            radiance = vec3_add(radiance, vec3_mul(throughput, next_event(ctx, &h, wo, n_facing, m,
+                                                                           s, bounce, rays)));
+        /* Events: this vertex's bounce + 1, then z, then the chain. */
+        if (have_light_vertex && !material_is_specular(m) &&
+            bounce + 2 + lv.chain <= ctx->plan.max_depth)
+            radiance = vec3_add(radiance,
+                                vec3_mul(throughput, caustic_connect(ctx, &h, wo, m, &lv, rays)));
+        bsdf_sample bs;
+        double lobe = m->type == RT_MATERIAL_DIELECTRIC ? sampler_get(s, bounce_dim(bounce, DIM_LOBE_PICK)) : 0.0;
+        if (!material_sample(m, wo, h.shading, u, v, lobe, &bs))
+            break;
+        if (!shading_side_agrees(&h, h.shading, bs.direction))
+            break; /* through the geometric surface: a shading-normal leak */
+        throughput = vec3_mul(throughput, bs.weight);
+        if (bounce + 1 >= ctx->settings.rr_depth) {
+            /* Russian roulette: survive with the throughput's largest channel
+             * (capped so bright paths still terminate), reweight survivors. */
+            double survive = fmin(0.95, vec3_max_component(throughput));
+            if (sampler_get(s, bounce_dim(bounce, DIM_ROULETTE)) >= survive)
+                break;
+            throughput = vec3_scale(throughput, 1.0 / survive);
+        }
+        if (!material_is_specular(m)) {
+            caustic_chain = diffuse_before;
+            if (bounce == 0 && splats && ctx->caustics.pair_count > 0) {
+                /* z seen by the camera: its pdf is the camera's density. */
+                double r2, cos_theta;
+                caustic_factor = camera_density(&ctx->camera, scene, h.point, &r2, &cos_theta) * bs.pdf;
+                caustic_chain = caustic_factor > 0.0;
+            } else if (caustic_chain)
+                caustic_factor = bsdf_pdf_before * bs.pdf /
+                                 vec3_norm2(vec3_sub(h.point, diffuse_point));
+            diffuse_point = h.point;
+        }
+        diffuse_before = !material_is_specular(m);
+        specular_before = bs.specular;
+        bsdf_pdf_before = bs.pdf;
+        object_before = h.object;
+        bool same_side = vec3_dot(bs.direction, n_facing) > 0.0;
+        ray.origin = offset_origin(h.point, same_side ? n_facing : vec3_neg(n_facing), h.scale);
+        ray.direction = bs.direction;
+        /* The MIS pdf of an emitter hit next must be the light pdf from the
+         * point light samples were drawn from: the offset origin, which lies
+         * unambiguously on one side of every surface (light.c's bounds). */
+        point_before = ray.origin;
+    }
+    return radiance;
+}

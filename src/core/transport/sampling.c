@@ -1,0 +1,172 @@
+/* sampling.c — warps from the unit square to the renderer's distributions.
+ * Each pdf is stated in sampling.h and checked by a chi-square test. */
+#include "../internal/sampling.h"
+
+static double horner(const double *coefficients, int count, double x)
+{
+    double p = coefficients[0];
+    for (int i = 1; i < count; i++)
+        p = p * x + coefficients[i];
+    return p;
+}
+
+/* sin and cos of |x| ≤ π/4 by their Taylor series to x¹⁷ and x¹⁸ (the
+ * first omitted terms are below 2⁻⁵³ there): inline arithmetic instead of
+ * a libm call, which the warps below make once per bounce. */
+static void sincos_octant(double x, double *s, double *c)
+{
+    /* (sin x − x)/x³ and (1 − cos x)/x² as polynomials in x². */
+    static const double sin_series[] = {1.0 / 355687428096000.0, -1.0 / 1307674368000.0,
+                                        1.0 / 6227020800.0,      -1.0 / 39916800.0,
+                                        1.0 / 362880.0,          -1.0 / 5040.0,
+                                        1.0 / 120.0,             -1.0 / 6.0};
+    static const double cos_series[] = {-1.0 / 6402373705728000.0, 1.0 / 20922789888000.0,
+                                        -1.0 / 87178291200.0,      1.0 / 479001600.0,
+                                        -1.0 / 3628800.0,          1.0 / 40320.0,
+                                        -1.0 / 720.0,              1.0 / 24.0,
+                                        -0.5};
+    double x2 = x * x;
+    *s = x + x * x2 * horner(sin_series, 8, x2);
+    *c = 1.0 + x2 * horner(cos_series, 9, x2);
+}
+
+/* sin and cos of 2πt for t ∈ [0, 1). The reduction is exact in binary:
+ * 8t = octant + r. In octant k the angle is (k − k mod 2)·π/4 + r·π/4, or
+ * for odd k, (k + 1)·π/4 − (1 − r)·π/4: a quadrant's multiple of π/2 plus
+ * or minus at most π/4, whose sine and cosine swap roles. */
+static void sincos_turns(double t, double *s, double *c)
+{
+    double scaled = 8.0 * t;
+    int octant = (int)scaled;
+    double r = scaled - octant;
+    if (octant & 1)
+        r = 1.0 - r; /* measured back from the next multiple of π/4 */
+    double sr, cr;
+    sincos_octant(r * (M_PI / 4.0), &sr, &cr);
+    /* (a, b) = (sin, cos) of the angle past the quadrant's start. */
+    double a = (octant & 1) ? cr : sr, b = (octant & 1) ? sr : cr;
+    switch ((octant >> 1) & 3) {
+    case 0: *s = a; *c = b; return;
+    case 1: *s = b; *c = -a; return;
+    case 2: *s = -a; *c = -b; return;
+    default: *s = -b; *c = a; return;
+    }
+}
+
+void sample_concentric_disk(double u, double v, double *x, double *y)
+{
+    /* Shirley & Chiu, "A Low Distortion Map Between Disk and Square" (1997):
+     * keeps QMC stratification, unlike the polar r = √u map. */
+    double a = 2.0 * u - 1.0, b = 2.0 * v - 1.0;
+    if (a == 0.0 && b == 0.0) {
+        *x = *y = 0.0;
+        return;
+    }
+    double r, s, c;
+    if (fabs(a) > fabs(b)) {
+        r = a;
+        sincos_octant((M_PI / 4.0) * (b / a), &s, &c); /* φ = π/4 · b/a */
+    } else {
+        r = b;
+        sincos_octant((M_PI / 4.0) * (a / b), &c, &s); /* φ = π/2 − π/4 · a/b */
+    }
+    *x = r * c;
+    *y = r * s;
+}
+
+rt_vec3 sample_cosine_hemisphere(double u, double v)
+{
+    /* Malley's method: project a uniform disk sample up onto the hemisphere. */
+    double x, y;
+    sample_concentric_disk(u, v, &x, &y);
+    double z = sqrt(fmax(0.0, 1.0 - x * x - y * y));
+    return vec3(x, y, z);
+}
+
+rt_vec3 sample_cone(double u, double v, double one_minus_cos_max)
+{
+    /* cosθ uniform in [cos_max, 1]; sin²θ = (1−cosθ)(1+cosθ) keeps digits for
+     * tiny cones where 1 − cos²θ would cancel. */
+    double one_minus_cos = u * one_minus_cos_max;
+    double cos_theta = 1.0 - one_minus_cos;
+    double sin_theta = sqrt(fmax(0.0, one_minus_cos * (2.0 - one_minus_cos)));
+    double s, c;
+    sincos_turns(v, &s, &c); /* φ = 2πv */
+    return vec3(c * sin_theta, s * sin_theta, cos_theta);
+}
+
+double sample_tent(double u)
+{
+    /* Inverse CDF of the triangle 1 − |x| on [−1, 1]. */
+    double w = 2.0 * u;
+    return w < 1.0 ? sqrt(w) - 1.0 : 1.0 - sqrt(2.0 - w);
+}
+
+double tent_pdf(double x) { return fabs(x) < 1.0 ? 1.0 - fabs(x) : 0.0; }
+
+/* Truncated Gaussian σ = 0.5 on [−1.5, 1.5], inverted with the erf series of
+ * the standard normal quantile (Acklam's rational approximation is overkill
+ * here: we bisect the CDF, which is exact to double precision in 60 steps and
+ * costs nothing next to tracing a ray). */
+static double gaussian_cdf(double x) { return 0.5 * (1.0 + erf(x / (0.5 * sqrt(2.0)))); }
+
+double sample_gaussian(double u)
+{
+    const double radius = 1.5;
+    double lo_cdf = gaussian_cdf(-radius), hi_cdf = gaussian_cdf(radius);
+    double target = lo_cdf + u * (hi_cdf - lo_cdf);
+    double lo = -radius, hi = radius;
+    for (int i = 0; i < 60; i++) {
+        double mid = 0.5 * (lo + hi);
+        if (gaussian_cdf(mid) < target)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+double gaussian_pdf(double x)
+{
+    const double radius = 1.5, sigma = 0.5;
+    if (fabs(x) > radius)
+        return 0.0;
+    double norm = gaussian_cdf(radius) - gaussian_cdf(-radius);
+    return exp(-0.5 * x * x / (sigma * sigma)) / (sigma * sqrt(2.0 * M_PI)) / norm;
+}
+
+double smallpt_pdf(double x)
+{
+    /* Offsets (sub − 0.5 + t)/2, t ~ tent: the mean of the two halves'
+     * densities 2·tent(2x ± 0.5). */
+    return tent_pdf(2.0 * x + 0.5) + tent_pdf(2.0 * x - 0.5);
+}
+
+double pixel_filter_pdf(rt_filter_type filter, double x)
+{
+    switch (filter) {
+    case RT_FILTER_BOX: return x >= -0.5 && x < 0.5 ? 1.0 : 0.0;
+    case RT_FILTER_TENT: return tent_pdf(x);
+    case RT_FILTER_GAUSSIAN: return gaussian_pdf(x);
+    case RT_FILTER_SMALLPT: return smallpt_pdf(x);
+    }
+    return 0.0;
+}
+
+double pixel_filter_radius(rt_filter_type filter)
+{
+    switch (filter) {
+    case RT_FILTER_BOX: return 0.5;
+    case RT_FILTER_TENT: return 1.0;
+    case RT_FILTER_GAUSSIAN: return 1.5;
+    case RT_FILTER_SMALLPT: return 0.75;
+    }
+    return 0.0;
+}
+
+double sample_smallpt(double u, int sub)
+{
+    /* smallpt: x = (sub + 0.5 + tent)/2 with tent on [−1, 1], as an offset
+     * from the pixel's centre at 0.5. */
+    return (sub + 0.5 + sample_tent(u)) * 0.5 - 0.5;
+}
