@@ -7,10 +7,12 @@
  * thread alone talks MPI (MPI_THREAD_FUNNELED) and never blocks, so
  * heartbeats flow while a long chunk renders. */
 #define _GNU_SOURCE /* sched_getaffinity, CPU_COUNT */
+#include <fcntl.h>
 #include <math.h>
 #include <sched.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "../frontend/files.h"
@@ -39,13 +41,19 @@ static uint64_t fingerprint(const render_thread *t, const char *path)
 {
     uint64_t h = 0xcbf29ce484222325ull;
     if (path) {
-        FILE *f = fopen(path, "rb");
-        char buffer[65536];
-        size_t n;
-        while (f && (n = fread(buffer, 1, sizeof buffer, f)) > 0)
-            h = fnv1a(h, buffer, n);
-        if (f)
-            fclose(f);
+        /* Non-blocking and regular files only, like the core's own open:
+         * a scene swapped for a FIFO after the load must not hang a rank
+         * (it hashes as nothing and so differs from the other ranks'). */
+        int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+        struct stat st;
+        if (fd >= 0 && fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
+            char buffer[65536];
+            ssize_t n;
+            while ((n = read(fd, buffer, sizeof buffer)) > 0)
+                h = fnv1a(h, buffer, (size_t)n);
+        }
+        if (fd >= 0)
+            close(fd);
     } else {
         h = fnv1a(h, rt_default_scene_json(), strlen(rt_default_scene_json()));
     }

@@ -392,6 +392,9 @@ static void frame(app *a)
         a->redraw = false;
         if (a->options.frames && a->frames >= a->options.frames)
             glfwSetWindowShouldClose(a->window, GLFW_TRUE);
+    } else if (a->options.frames && st.done && !st.busy) {
+        /* Refined and shown: no frame will ever be drawn again. */
+        glfwSetWindowShouldClose(a->window, GLFW_TRUE);
     }
     update_title(a, &st, glfwGetTime());
     pace(a, &st, moving, frame_start);

@@ -21,7 +21,7 @@ static const option_spec fps = {OPT_FPS, "fps", 0, OPTION_NUMBER, "N", 0, 1000, 
                                 "cap the display loop at N frames/s [vsync, or the\n"
                                 "monitor's rate where vsync does not block]"};
 static const option_spec frames = {OPT_FRAMES, "frames", 0, OPTION_INTEGER, "N", 1, 1000000000L,
-                                   0, NULL, "quit after N frames (benchmarks)"};
+                                   0, NULL, "quit after N drawn frames, or once refined"};
 static const option_spec quit_shots = {OPT_QUIT_SHOTS, "quit-after-shots", 0, OPTION_INTEGER, "N",
                                        1, 100000L, 0, NULL,
                                        "quit once N screenshots are saved (tests)"};

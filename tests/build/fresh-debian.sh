@@ -122,7 +122,7 @@ check "2. ... and rt-mpi was not tried" \
 
 # ---------------------------------------------------------------- 3. a display
 # xdotool waits for the window titled rtview, then presses Esc in it, as a
-# user closing it would (rtview idles once refined: --frames would not end it).
+# user closing it would: the window is shown and takes keys.
 cat >"$ROOTFS/root/close-window.sh" <<'EOF2'
 #!/bin/sh
 w=$(timeout 300 xdotool search --sync --name '^rtview' | head -n 1)
