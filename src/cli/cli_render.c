@@ -20,13 +20,9 @@
 typedef struct render_options {
     const char *scene_path; /* NULL: the built-in default scene */
     const char *output;
-    int width, height, spp, threads; /* 0: keep the scene's */
-    long seed;                       /* −1: keep the scene's */
-    double time_budget;              /* seconds, 0: none */
-    double target_error;             /* −1: keep the scene's */
+    rt_scene_overrides scene; /* what the options change of the scene's settings */
+    int threads;              /* 0: every core */
     float exposure;
-    int sampler;                     /* −1 keep, else rt_sampler_type */
-    int light_sampling;              /* −1 keep, 0 off, 1 on */
     int stats, quiet;
 } render_options;
 
@@ -73,30 +69,21 @@ static void render_usage(FILE *out)
 static void set_option(void *context, int id, const option_value *v)
 {
     render_options *o = context;
+    if (options_set_override(&o->scene, id, v))
+        return;
     switch (id) {
     case OPTION_OUTPUT: o->output = v->text; break;
     case OPTION_QUIET: o->quiet = 1; break;
     case OPTION_STATS: o->stats = 1; break;
-    case OPTION_WIDTH: o->width = (int)v->integer; break;
-    case OPTION_HEIGHT: o->height = (int)v->integer; break;
-    case OPTION_SPP: o->spp = (int)v->integer; break;
     case OPTION_THREADS: o->threads = (int)v->integer; break;
-    case OPTION_SEED: o->seed = v->integer; break;
-    case OPTION_TIME: o->time_budget = v->number; break;
-    case OPTION_TARGET_ERROR: o->target_error = v->number; break;
     case OPTION_EXPOSURE: o->exposure = (float)v->number; break;
-    case OPTION_SAMPLER:
-        o->sampler = v->integer == 0 ? RT_SAMPLER_SOBOL : RT_SAMPLER_INDEPENDENT;
-        break;
-    case OPTION_LIGHT_SAMPLING: o->light_sampling = v->integer == 0; break;
     default: break;
     }
 }
 
 static int parse_options(int argc, char **argv, render_options *o)
 {
-    *o = (render_options){.output = "out.png", .seed = -1, .target_error = -1.0, .exposure = 1.0f,
-                          .sampler = -1, .light_sampling = -1};
+    *o = (render_options){.output = "out.png", .scene = options_keep_scene(), .exposure = 1.0f};
     char why[RT_ERROR_SIZE];
     int positional = 0;
     int status = options_parse(argc, argv, render_table, RENDER_OPTION_COUNT, "rt render", set_option,
@@ -186,11 +173,11 @@ static rt_status render_passes(rt_renderer *renderer, const rt_render_plan *plan
     int pass = 1;
     while (done < total && !rt_renderer_done(renderer) && (done == 0 || !interrupted(ri))) {
         int count = pass < total - done ? pass : total - done;
-        if (o->time_budget > 0.0) {
+        if (o->scene.time_budget > 0.0) {
             /* Keep the last pass from overshooting the budget by much. */
             double elapsed = now_seconds() - start;
             double per_sample = done ? elapsed / done : 0.0;
-            double left = o->time_budget - elapsed;
+            double left = o->scene.time_budget - elapsed;
             if (left <= 0.0)
                 break;
             if (per_sample > 0.0 && count * per_sample > left)
@@ -208,7 +195,7 @@ static rt_status render_passes(rt_renderer *renderer, const rt_render_plan *plan
         }
         done += count;
         if (progress)
-            show_progress(done, total, now_seconds() - start, o->time_budget, false);
+            show_progress(done, total, now_seconds() - start, o->scene.time_budget, false);
         double pass_seconds = now_seconds() - start;
         if (pass < 64 && pass_seconds < 30.0)
             pass *= 2;
@@ -313,9 +300,7 @@ static int render_and_write(const render_options *o, rt_image_format format,
         rt_scene_free(&scene);
         return EXIT_BAD_INPUT;
     }
-    rt_scene_apply_overrides(&scene, &(rt_scene_overrides){o->width, o->height, o->spp, o->seed,
-                                                           o->time_budget, o->target_error,
-                                                           o->sampler, o->light_sampling});
+    rt_scene_apply_overrides(&scene, &o->scene);
     rt_renderer *renderer = NULL;
     rt_error err;
     rt_status status = rt_renderer_create(&scene, o->threads, &renderer, &err);
@@ -326,11 +311,11 @@ static int render_and_write(const render_options *o, rt_image_format format,
     }
     rt_render_plan plan;
     rt_renderer_plan_get(renderer, &plan);
-    if (plan.deterministic && o->spp > 1 && !o->quiet)
+    if (plan.deterministic && o->scene.spp > 1 && !o->quiet)
         fprintf(stderr,
                 "rt: note: this scene is deterministic (direct light from point lights, no "
                 "jitter): 1 sample per pixel is exact, so --spp %d is not needed\n",
-                o->spp);
+                o->scene.spp);
     bool progress = !o->quiet && isatty(STDERR_FILENO) && !plan.deterministic;
     status = render_passes(renderer, &plan, o, progress, ri);
     rt_render_stats st;

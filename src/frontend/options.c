@@ -241,3 +241,25 @@ void options_print_help(FILE *out, const option_use *uses, size_t count)
         print_help_text(out, o, uses[i].help ? uses[i].help : o->help);
     }
 }
+
+bool options_set_override(rt_scene_overrides *o, int id, const option_value *v)
+{
+    switch (id) {
+    case OPTION_WIDTH: o->width = (int)v->integer; return true;
+    case OPTION_HEIGHT: o->height = (int)v->integer; return true;
+    case OPTION_SPP: o->spp = (int)v->integer; return true;
+    case OPTION_SEED: o->seed = v->integer; return true;
+    case OPTION_TIME: o->time_budget = v->number; return true;
+    case OPTION_TARGET_ERROR: o->target_error = v->number; return true;
+    case OPTION_SAMPLER:
+        o->sampler = v->integer == 0 ? RT_SAMPLER_SOBOL : RT_SAMPLER_INDEPENDENT;
+        return true;
+    case OPTION_LIGHT_SAMPLING: o->light_sampling = v->integer == 0; return true;
+    default: return false;
+    }
+}
+
+rt_scene_overrides options_keep_scene(void)
+{
+    return (rt_scene_overrides){.seed = -1, .sampler = -1, .light_sampling = -1};
+}

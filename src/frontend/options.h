@@ -10,6 +10,8 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#include "../core/rt.h"
+
 typedef enum option_kind {
     OPTION_FLAG,     /* no value */
     OPTION_INTEGER,  /* an integer in [lo, hi] */
@@ -75,6 +77,14 @@ int options_parse(int argc, char **argv, const option_use *uses, size_t count,
                   const char *program, option_set_fn set, void *context,
                   const char **positional, int max_positional, int *positional_count,
                   char *why, size_t why_size);
+
+/* The shared options that override the scene's settings (width, height,
+ * spp, seed, time, target-error, sampler, light-sampling) set their field
+ * of `overrides`; false, and nothing set, for any other id. */
+bool options_set_override(rt_scene_overrides *overrides, int id, const option_value *value);
+
+/* Overrides that keep every setting of the scene. */
+rt_scene_overrides options_keep_scene(void);
 
 /* What an option's value must be, as the messages say it:
  * "an integer in [1, 16384]", "sobol or independent". */

@@ -135,7 +135,7 @@ static bool may_assign(const coordinator *c, int rank)
 {
     if (c->next_chunk >= c->t->chunk_count || c->interrupted)
         return false;
-    if (c->o->time_budget <= 0.0 || c->next_chunk == 0)
+    if (c->o->scene.time_budget <= 0.0 || c->next_chunk == 0)
         return true;
     double per_chunk = 0.0;
     if (c->chunks_by_rank[rank])
@@ -143,7 +143,7 @@ static bool may_assign(const coordinator *c, int rank)
     else if (c->chunks_done)
         per_chunk = (link_now() - c->start) / c->chunks_done * c->l->size;
     double elapsed = link_now() - c->start;
-    return elapsed + per_chunk * (c->in_flight[rank] + 1) <= c->o->time_budget;
+    return elapsed + per_chunk * (c->in_flight[rank] + 1) <= c->o->scene.time_budget;
 }
 
 static void chunk_reported(coordinator *c, int rank, double seconds)
@@ -236,10 +236,10 @@ static void show_progress(coordinator *c, bool finished)
     int done = samples_done(c, c->chunks_done), total = c->t->total_spp;
     double elapsed = now - c->start;
     double fraction = (double)done / total;
-    if (c->o->time_budget > 0.0 && elapsed / c->o->time_budget > fraction)
-        fraction = elapsed / c->o->time_budget;
+    if (c->o->scene.time_budget > 0.0 && elapsed / c->o->scene.time_budget > fraction)
+        fraction = elapsed / c->o->scene.time_budget;
     double eta = fraction > 0.0 ? elapsed / fraction - elapsed : 0.0;
-    if (c->o->time_budget > 0.0 && !c->o->spp)
+    if (c->o->scene.time_budget > 0.0 && !c->o->scene.spp)
         fprintf(stderr, "\r\033[Krt-mpi: %d spp  %d ranks  %.1f s elapsed  ETA %.1f s%s", done,
                 c->l->size, elapsed, finished ? 0.0 : eta, finished ? "\n" : "");
     else
@@ -433,7 +433,7 @@ int coordinator_run(mpi_link *l, const mpi_options *o, render_thread *t, mpi_int
             code = finish_interrupted(&c, spp, code);
         if (o->stats)
             print_stats(&c, spp, render_seconds, reduce_seconds);
-        else if (c.progress && o->time_budget > 0.0)
+        else if (c.progress && o->scene.time_budget > 0.0)
             fprintf(stderr, "rt-mpi: %d spp within the time budget\n", spp);
     }
     coordinator_free(&c);

@@ -78,32 +78,25 @@ void mpi_render_usage(FILE *out)
 static void set_option(void *context, int id, const option_value *v)
 {
     mpi_options *o = context;
+    if (options_set_override(&o->scene, id, v))
+        return;
     switch (id) {
     case OPTION_OUTPUT: o->output = v->text; break;
     case OPTION_QUIET: o->quiet = true; break;
     case OPTION_STATS: o->stats = true; break;
     case OPT_PROGRESS: o->progress = true; break;
-    case OPTION_WIDTH: o->width = (int)v->integer; break;
-    case OPTION_HEIGHT: o->height = (int)v->integer; break;
-    case OPTION_SPP: o->spp = (int)v->integer; break;
     case OPT_CHUNK: o->chunk = (int)v->integer; break;
     case OPTION_THREADS: o->threads = (int)v->integer; break;
-    case OPTION_SEED: o->seed = v->integer; break;
-    case OPTION_TIME: o->time_budget = v->number; break;
     case OPT_TIMEOUT: o->timeout = v->number; break;
     case OPTION_EXPOSURE: o->exposure = (float)v->number; break;
-    case OPTION_SAMPLER:
-        o->sampler = v->integer == 0 ? RT_SAMPLER_SOBOL : RT_SAMPLER_INDEPENDENT;
-        break;
-    case OPTION_LIGHT_SAMPLING: o->light_sampling = v->integer == 0; break;
     default: break;
     }
 }
 
 int mpi_options_parse(int argc, char **argv, mpi_options *o, char *why, size_t why_size)
 {
-    *o = (mpi_options){.output = "out.exr", .seed = -1, .timeout = 30.0,
-                       .exposure = 1.0f, .sampler = -1, .light_sampling = -1};
+    *o = (mpi_options){.output = "out.exr", .scene = options_keep_scene(), .timeout = 30.0,
+                       .exposure = 1.0f};
     int positional = 0;
     int status = options_parse(argc, argv, mpi_table, MPI_OPTION_COUNT, "rt-mpi render",
                                set_option, o, &o->scene_path, 1, &positional, why, why_size);

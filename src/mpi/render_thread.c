@@ -83,9 +83,7 @@ static int setup(render_thread *t)
     if (!output_is_not_a_scene_input(o->output, &t->scene, t->setup_message,
                                      sizeof t->setup_message))
         return EXIT_BAD_INPUT;
-    rt_scene_apply_overrides(&t->scene, &(rt_scene_overrides){o->width, o->height, o->spp, o->seed,
-                                                              o->time_budget, 0.0, o->sampler,
-                                                              o->light_sampling});
+    rt_scene_apply_overrides(&t->scene, &o->scene);
     /* A pixel that stops early would make its chunks depend on each other. */
     t->scene.integrator.target_error = 0.0;
     status = rt_renderer_create(&t->scene, t->threads, &t->renderer, &err);

@@ -38,14 +38,11 @@ enum { EXIT_OK = 0, EXIT_FAILURE_RUN = 1, EXIT_BAD_INPUT = 2 };
 typedef struct mpi_options {
     const char *scene_path; /* NULL: the built-in lecture-1 scene */
     const char *output;
-    int width, height, spp, threads; /* 0: keep the scene's / choose */
-    int chunk;                       /* samples per pixel per chunk (K), 0: auto */
-    long seed;                       /* −1: keep the scene's */
-    double time_budget;              /* seconds, 0: none */
-    double timeout;                  /* seconds of silence that fail a rank */
+    rt_scene_overrides scene; /* what the options change of the scene's settings */
+    int threads;              /* 0: choose */
+    int chunk;                /* samples per pixel per chunk (K), 0: auto */
+    double timeout;           /* seconds of silence that fail a rank */
     float exposure;
-    int sampler;        /* −1 keep, else rt_sampler_type */
-    int light_sampling; /* −1 keep, 0 off, 1 on */
     bool stats, quiet, progress; /* progress: even when stderr seems no terminal */
 } mpi_options;
 

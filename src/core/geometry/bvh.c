@@ -507,3 +507,14 @@ bool bvh_each_overlap(const bvh *b, const bvh_box *query, bool (*visit)(void *co
     }
     return true;
 }
+
+bvh_box bvh_sphere_box(const rt_sphere *s)
+{
+    const double c[3] = {s->center.x, s->center.y, s->center.z};
+    bvh_box b;
+    for (int a = 0; a < 3; a++) {
+        b.lo[a] = nextafterf((float)(c[a] - s->radius), -INFINITY);
+        b.hi[a] = nextafterf((float)(c[a] + s->radius), INFINITY);
+    }
+    return b;
+}

@@ -22,18 +22,6 @@ static double seconds_now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* The float box that contains the sphere: rounded outward. */
-static bvh_box sphere_box(const rt_sphere *s)
-{
-    const double c[3] = {s->center.x, s->center.y, s->center.z};
-    bvh_box b;
-    for (int a = 0; a < 3; a++) {
-        b.lo[a] = nextafterf((float)(c[a] - s->radius), -INFINITY);
-        b.hi[a] = nextafterf((float)(c[a] + s->radius), INFINITY);
-    }
-    return b;
-}
-
 static bvh_box triangle_box(const float *v)
 {
     bvh_box b;
@@ -171,7 +159,7 @@ static rt_status build_sphere_tree(scene_geometry *g, int threads)
     if (!boxes)
         return RT_ERR_NOMEM;
     for (int i = 0; i < g->sphere_count; i++)
-        boxes[i] = sphere_box(&g->spheres[i]);
+        boxes[i] = bvh_sphere_box(&g->spheres[i]);
     rt_status status = bvh_build(&g->sphere_tree, boxes, (uint32_t)g->sphere_count, threads);
     free(boxes);
     g->sphere_bvh = status == RT_OK;

@@ -67,6 +67,11 @@ void *bvh_wide_make(const bvh *b, int width, uint32_t *count);
 rt_status bvh_build(bvh *b, const bvh_box *boxes, uint32_t count, int threads);
 void bvh_free(bvh *b);
 
+/* The float box that contains the sphere: rounded outward, so it contains
+ * every point of the sphere (and a sphere that meets another has a box that
+ * meets the other's). */
+bvh_box bvh_sphere_box(const rt_sphere *s);
+
 /* Calls visit(context, i) for every primitive i whose box may overlap
  * `query` (closed boxes: touching counts; a leaf's primitives are visited
  * when the leaf's box overlaps), in tree order, until visit returns false,

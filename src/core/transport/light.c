@@ -67,19 +67,6 @@ static bool constraint_of(const area_light *light, const rt_sphere *other, int i
     return true;
 }
 
-/* The float box that contains the sphere: rounded outward, so a sphere
- * that meets the light has a box that meets the light's. */
-static bvh_box sphere_box(const rt_sphere *s)
-{
-    const double c[3] = {s->center.x, s->center.y, s->center.z};
-    bvh_box b;
-    for (int a = 0; a < 3; a++) {
-        b.lo[a] = nextafterf((float)(c[a] - s->radius), -INFINITY);
-        b.hi[a] = nextafterf((float)(c[a] + s->radius), INFINITY);
-    }
-    return b;
-}
-
 /* One light's search through the BVH: the smallest indices of the spheres
  * that put a constraint on it, at most LIGHT_MAX_CONSTRAINTS, ascending. */
 typedef struct search {
@@ -130,7 +117,7 @@ static bool consider(void *context, uint32_t i)
 static rt_status light_constraints(area_light *light, const rt_scene *scene, const bvh *tree)
 {
     search found = {scene, light, {0}, 0};
-    bvh_box box = sphere_box(&scene->spheres[light->sphere]);
+    bvh_box box = bvh_sphere_box(&scene->spheres[light->sphere]);
     bvh_each_overlap(tree, &box, consider, inside_light, &found);
     light->constraints = calloc((size_t)found.count + 1, sizeof *light->constraints);
     if (!light->constraints)
@@ -155,7 +142,7 @@ rt_status area_lights_init(area_light *lights, int *count, int *light_of_sphere,
         if (!boxes)
             return RT_ERR_NOMEM;
         for (int i = 0; i < scene->sphere_count; i++)
-            boxes[i] = sphere_box(&scene->spheres[i]);
+            boxes[i] = bvh_sphere_box(&scene->spheres[i]);
         status = bvh_build(&tree, boxes, (uint32_t)scene->sphere_count, 1);
         free(boxes);
     }
