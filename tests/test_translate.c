@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/internal/scene_rebase.h"
 #include "core/rt.h"
 
 #define W 48
@@ -349,5 +350,34 @@ Test(translate, positions_that_cannot_be_rebased_are_refused)
     rt_scene_add_sphere(&s, &(rt_sphere){{-RT_MAX_COORDINATE, 0, 0}, 1, 0});
     cr_expect_eq(rt_renderer_create(&s, 1, &r, &err), RT_OK, "%s", err.message);
     rt_renderer_free(r);
+    rt_scene_free(&s);
+}
+
+/* The render's origin is a point of a dark object: a sphere light nearest
+ * the middle of the scene (bunny.json's) does not become it, so moving the
+ * light keeps the origin, and the viewer keeps the triangles' BVH. A scene
+ * of emitters alone still gets one of their points. */
+Test(translate, the_render_origin_is_a_dark_objects_point)
+{
+    rt_scene s;
+    rt_scene_init(&s);
+    rt_material wall = {.type = RT_MATERIAL_DIFFUSE, .albedo = {0.5, 0.5, 0.5}};
+    rt_material lamp = {.type = RT_MATERIAL_DIFFUSE, .emission = {10, 10, 10}};
+    rt_scene_add_material(&s, &wall);
+    rt_scene_add_material(&s, &lamp);
+    rt_scene_add_sphere(&s, &(rt_sphere){{0.25, 0.5, 0}, 1, 1});
+    rt_scene_add_sphere(&s, &(rt_sphere){{1000, 0, 0}, 940, 0});
+    rt_scene_add_sphere(&s, &(rt_sphere){{-1000, 0, 0}, 940, 0});
+    rt_scene_add_sphere(&s, &(rt_sphere){{0, 3, 1000}, 940, 0});
+    rt_vec3 o = scene_rebase_origin(&s);
+    cr_expect(o.x == 0 && o.y == 3 && o.z == 1000, "origin (%g, %g, %g)", o.x, o.y, o.z);
+    s.spheres[0].center = (rt_vec3){-200, 40, 7};
+    rt_vec3 moved = scene_rebase_origin(&s);
+    cr_expect(moved.x == o.x && moved.y == o.y && moved.z == o.z, "moving the light moved the origin");
+    for (int i = 1; i < s.sphere_count; i++)
+        s.spheres[i].material = 1;
+    o = scene_rebase_origin(&s);
+    cr_expect(o.x == -200 && o.y == 40 && o.z == 7, "emitters alone: origin (%g, %g, %g)", o.x, o.y,
+              o.z);
     rt_scene_free(&s);
 }

@@ -71,41 +71,63 @@ rt_scene *scene_rebased(const rt_scene *scene, rt_vec3 origin)
     return local;
 }
 
-/* The objects' k-th anchor point: sphere centres, plane points, first
- * triangle vertices, mesh origins, in that order. */
-static rt_vec3 object_point(const rt_scene *s, int k)
+/* The objects' k-th anchor point (sphere centres, plane points, first
+ * triangle vertices, mesh origins, in that order), and whether its material
+ * emits. */
+static rt_vec3 object_point(const rt_scene *s, int k, bool *emits)
 {
-    if (k < s->sphere_count)
-        return s->spheres[k].center;
-    k -= s->sphere_count;
-    if (k < s->plane_count)
-        return s->planes[k].point;
-    k -= s->plane_count;
-    if (k < s->triangle_count)
-        return s->triangles[k].vertex[0];
-    return s->meshes[k - s->triangle_count].origin;
+    int material;
+    rt_vec3 p;
+    if (k < s->sphere_count) {
+        p = s->spheres[k].center;
+        material = s->spheres[k].material;
+    } else if ((k -= s->sphere_count) < s->plane_count) {
+        p = s->planes[k].point;
+        material = s->planes[k].material;
+    } else if ((k -= s->plane_count) < s->triangle_count) {
+        p = s->triangles[k].vertex[0];
+        material = s->triangles[k].material;
+    } else {
+        k -= s->triangle_count;
+        p = s->meshes[k].origin;
+        material = s->meshes[k].material;
+    }
+    *emits = !vec3_is_zero(s->materials[material].emission);
+    return p;
 }
 
-/* Of the objects' anchor points, the one nearest the middle of their
- * bounding box (the first of equals). */
+/* Of the anchor points of the objects that do not emit (of all objects
+ * when every one emits), the one nearest the middle of their bounding box
+ * (the first of equals). Lights are left out because they are what a user
+ * moves: a moved sphere light keeps the origin, and with it the triangles'
+ * BVH (rt_renderer_reset_spheres). */
 rt_vec3 scene_rebase_origin(const rt_scene *s)
 {
     int n = s->sphere_count + s->plane_count + s->triangle_count + s->mesh_count;
-    if (n == 0)
-        return vec3_splat(0.0);
-    rt_vec3 lo = object_point(s, 0), hi = lo;
-    for (int k = 1; k < n; k++) {
-        rt_vec3 p = object_point(s, k);
-        lo = vec3(fmin(lo.x, p.x), fmin(lo.y, p.y), fmin(lo.z, p.z));
-        hi = vec3(fmax(hi.x, p.x), fmax(hi.y, p.y), fmax(hi.z, p.z));
+    bool any_dark = false, emits;
+    for (int k = 0; k < n && !any_dark; k++) {
+        object_point(s, k, &emits);
+        any_dark = !emits;
     }
+    bool seen = false;
+    rt_vec3 lo = vec3_splat(0.0), hi = lo;
+    for (int k = 0; k < n; k++) {
+        rt_vec3 p = object_point(s, k, &emits);
+        if (any_dark && emits)
+            continue;
+        lo = seen ? vec3(fmin(lo.x, p.x), fmin(lo.y, p.y), fmin(lo.z, p.z)) : p;
+        hi = seen ? vec3(fmax(hi.x, p.x), fmax(hi.y, p.y), fmax(hi.z, p.z)) : p;
+        seen = true;
+    }
+    if (!seen)
+        return vec3_splat(0.0); /* no objects */
     rt_vec3 middle = vec3_add(vec3_scale(lo, 0.5), vec3_scale(hi, 0.5));
-    rt_vec3 best = object_point(s, 0);
-    double best_distance = vec3_max_abs(vec3_sub(best, middle));
-    for (int k = 1; k < n; k++) {
-        rt_vec3 p = object_point(s, k);
+    rt_vec3 best = middle;
+    double best_distance = INFINITY;
+    for (int k = 0; k < n; k++) {
+        rt_vec3 p = object_point(s, k, &emits);
         double distance = vec3_max_abs(vec3_sub(p, middle));
-        if (distance < best_distance) {
+        if (!(any_dark && emits) && distance < best_distance) {
             best = p;
             best_distance = distance;
         }
