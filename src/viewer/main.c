@@ -282,9 +282,13 @@ static void update_title(app *a, const render_loop_status *st, double now)
     a->last_title = now;
     a->title_done = st->done;
     a->title_paused = st->paused;
+    char light[64] = "";
+    if (a->state.light_count > 0)
+        snprintf(light, sizeof light, " | light %d/%d (%s)", a->state.selected + 1,
+                 a->state.light_count, light_handle_kind_name(&a->state.lights[a->state.selected]));
     char title[256];
-    snprintf(title, sizeof title, "rtview: %s | %d/%d spp | %.1f ms/frame | %.1f Mrays/s%s",
-             a->scene_name, st->spp, st->spp_target, a->frame_ms, st->mrays_per_second,
+    snprintf(title, sizeof title, "rtview: %s | %d/%d spp | %.1f ms/frame | %.1f Mrays/s%s%s",
+             a->scene_name, st->spp, st->spp_target, a->frame_ms, st->mrays_per_second, light,
              st->paused ? " | paused" : st->done ? " | done" : "");
     if (strcmp(title, a->title) != 0) {
         glfwSetWindowTitle(a->window, title);

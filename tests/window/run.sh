@@ -119,8 +119,8 @@ run_session() {
 start_view scene.json shots "$WORK/rtview.log"
 check "rtview runs the session (refine, S, L×4, S, resize, S, unmap, map, S, Esc)" run_session
 stop_view
-check "title shows the samples, ms per frame and Mrays/s" \
-    grep -q 'spp | .* ms/frame | .* Mrays/s' <<<"${TITLE:-}"
+check "title shows the samples, ms per frame, Mrays/s and the selected light" \
+    grep -q 'spp | .* ms/frame | .* Mrays/s | light 1/1 (point light)' <<<"${TITLE:-}"
 check "after an unmap and a map the window has the keyboard focus again" test "${FOCUS_BACK:-}" = yes
 check "rtview exits with status 0 on Esc" test "${VIEW_STATUS:-}" = 0
 
