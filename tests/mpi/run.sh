@@ -259,7 +259,11 @@ for _ in $(seq 300); do
     sleep 0.1
 done
 sleep 3
-kill -INT "$job"
+# To mpirun itself, as a terminal's Ctrl-C would: `timeout` passes a signal it
+# gets on to its child and then to its whole process group, so mpirun would
+# see two SIGINTs, and OpenMPI takes a second one as "kill now" (this test
+# failed one run in three that way).
+kill -INT "$(pgrep -P "$job" -x mpirun)"
 wait "$job"
 status=$?
 if [ -s "$work/i.pfm" ] && grep -q "^rt-mpi: SIGTERM on rank .* holds the image rendered so far" "$work/err" &&
