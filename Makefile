@@ -303,15 +303,12 @@ FUZZ_TIME ?= 60
 # input found in 50 minutes in 0.66 s under ASan (3 s gave a false alarm on a loaded host).
 FUZZ_MESH_TIMEOUT ?= 5
 CORE_HEADERS := $(wildcard src/core/*.h src/core/internal/*.h)
-$(BUILD)/fuzz/fuzz_scene_load: tests/fuzz/fuzz_scene_load.c $(CORE_SRC) $(BUILD)/obj/gen/default_scene.c $(CORE_HEADERS)
+# Every harness tests/fuzz/fuzz_NAME.c is built the same way, with the whole core.
+$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c $(CORE_SRC) $(BUILD)/obj/gen/default_scene.c $(CORE_HEADERS)
 	@mkdir -p $(@D)
 	clang $(CPPFLAGS) -std=c17 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined $(filter %.c,$^) $(CORE_LIBS) -pthread -o $@
 
 # The mesh loader (assimp behind our pre-checks); seeds: tests/scenes/geometry/fuzz-seed-*.
-$(BUILD)/fuzz/fuzz_mesh_load: tests/fuzz/fuzz_mesh_load.c $(CORE_SRC) $(BUILD)/obj/gen/default_scene.c $(CORE_HEADERS)
-	@mkdir -p $(@D)
-	clang $(CPPFLAGS) -std=c17 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined $(filter %.c,$^) $(CORE_LIBS) -pthread -o $@
-
 fuzz-mesh: deps-test $(BUILD)/fuzz/fuzz_mesh_load
 	@mkdir -p $(BUILD)/fuzz/mesh-corpus
 	@cp tests/scenes/geometry/fuzz-seed-* $(BUILD)/fuzz/mesh-corpus/
@@ -320,10 +317,6 @@ fuzz-mesh: deps-test $(BUILD)/fuzz/fuzz_mesh_load
 
 # Texture decoding (our header checks before stb_image); seeds: tests/scenes/textures/fuzz-seed-*.
 # An allocation above 64 MB from 4 KB of input breaks the size checks.
-$(BUILD)/fuzz/fuzz_texture_load: tests/fuzz/fuzz_texture_load.c $(CORE_SRC) $(BUILD)/obj/gen/default_scene.c $(CORE_HEADERS)
-	@mkdir -p $(@D)
-	clang $(CPPFLAGS) -std=c17 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined $(filter %.c,$^) $(CORE_LIBS) -pthread -o $@
-
 fuzz-texture: deps-test $(BUILD)/fuzz/fuzz_texture_load
 	@mkdir -p $(BUILD)/fuzz/texture-corpus
 	@cp tests/scenes/textures/fuzz-seed-* $(BUILD)/fuzz/texture-corpus/

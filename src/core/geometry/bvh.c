@@ -67,16 +67,28 @@ typedef struct builder {
     bool failed;
 } builder;
 
+/* Room for one more item in a growable array of `count` of `capacity`
+ * items of `size` bytes (doubling from 64); false when out of memory. */
+static bool room_for_one(void **items, uint32_t count, uint32_t *capacity, size_t size)
+{
+    if (count < *capacity)
+        return true;
+    uint32_t grown_capacity = *capacity ? *capacity * 2 : 64;
+    void *grown = realloc(*items, size * grown_capacity);
+    if (!grown)
+        return false;
+    *items = grown;
+    *capacity = grown_capacity;
+    return true;
+}
+
 static uint32_t node_new(node_array *a)
 {
-    if (a->count == a->capacity) {
-        uint32_t capacity = a->capacity ? a->capacity * 2 : 64;
-        build_node *grown = realloc(a->nodes, sizeof *grown * capacity);
-        if (!grown)
-            return UINT32_MAX;
-        a->nodes = grown;
-        a->capacity = capacity;
-    }
+    void *nodes = a->nodes;
+    bool room = room_for_one(&nodes, a->count, &a->capacity, sizeof *a->nodes);
+    a->nodes = nodes;
+    if (!room)
+        return UINT32_MAX;
     memset(&a->nodes[a->count], 0, sizeof a->nodes[0]);
     a->nodes[a->count].task = -1;
     return a->count++;
@@ -181,14 +193,11 @@ typedef struct task_list {
 
 static bool task_push(task_list *l, range_task t)
 {
-    if (l->count == l->capacity) {
-        uint32_t capacity = l->capacity ? l->capacity * 2 : 64;
-        range_task *grown = realloc(l->items, sizeof *grown * capacity);
-        if (!grown)
-            return false;
-        l->items = grown;
-        l->capacity = capacity;
-    }
+    void *items = l->items;
+    bool room = room_for_one(&items, l->count, &l->capacity, sizeof *l->items);
+    l->items = items;
+    if (!room)
+        return false;
     l->items[l->count++] = t;
     return true;
 }

@@ -303,35 +303,45 @@ static int count_of_type(const cJSON *array, const char *type)
     return count;
 }
 
-/* Each sphere light makes a material and a sphere of its own: checked on
- * the whole file, so that the message names the real cause (the lights)
- * rather than whichever entry crosses the limit. */
+/* Each sphere light makes a material and a sphere of its own. These totals
+ * are checked on the whole file, so that the message names the real cause
+ * (the lights) rather than whichever entry crosses the limit: the entries
+ * of `array` (under `key`) whose type is `type`, plus `existing` already in
+ * the scene, must stay within `limit`. */
+typedef struct total_check {
+    const char *key, *type;
+    int most;                  /* the array's own limit (load_array says it) */
+    const char *counted, *existing_name, *limit_name, *why;
+    int existing, limit;
+} total_check;
+
+static rt_status check_total(loader *ld, const cJSON *array, const total_check *c)
+{
+    if (!cJSON_IsArray(array) || cJSON_GetArraySize(array) > c->most)
+        return RT_OK; /* load_array's message */
+    int counted = count_of_type(array, c->type);
+    if ((long)counted + c->existing > c->limit)
+        return json_fail(ld, RT_ERR_NOMEM, c->key, "%d %s and %d %s: more than the %d %s rt takes (%s)",
+                         counted, c->counted, c->existing, c->existing_name, c->limit,
+                         c->limit_name, c->why);
+    return RT_OK;
+}
+
 static rt_status check_sphere_light_materials(loader *ld, const cJSON *lights)
 {
-    if (!cJSON_IsArray(lights) || cJSON_GetArraySize(lights) > RT_MAX_LIGHTS)
-        return RT_OK; /* load_array's message */
-    int sphere_lights = count_of_type(lights, "sphere");
-    int materials = ld->scene->material_count;
-    if ((long)sphere_lights + materials > RT_MAX_MATERIALS)
-        return json_fail(ld, RT_ERR_NOMEM, "lights",
-                         "%d sphere lights and %d materials: more than the %d materials rt takes "
-                         "(each sphere light makes a material of its own)",
-                         sphere_lights, materials, RT_MAX_MATERIALS);
-    return RT_OK;
+    return check_total(ld, lights,
+                       &(total_check){"lights", "sphere", RT_MAX_LIGHTS, "sphere lights",
+                                      "materials", "materials",
+                                      "each sphere light makes a material of its own",
+                                      ld->scene->material_count, RT_MAX_MATERIALS});
 }
 
 static rt_status check_spheres(loader *ld, const cJSON *objects)
 {
-    if (!cJSON_IsArray(objects) || cJSON_GetArraySize(objects) > RT_MAX_OBJECTS)
-        return RT_OK; /* load_array's message */
-    int spheres = count_of_type(objects, "sphere");
-    int sphere_lights = ld->scene->sphere_count;
-    if ((long)spheres + sphere_lights > RT_MAX_OBJECTS)
-        return json_fail(ld, RT_ERR_NOMEM, "objects",
-                         "%d spheres and %d sphere lights: more than the %d spheres rt takes "
-                         "(sphere lights count as spheres)",
-                         spheres, sphere_lights, RT_MAX_OBJECTS);
-    return RT_OK;
+    return check_total(ld, objects,
+                       &(total_check){"objects", "sphere", RT_MAX_OBJECTS, "spheres",
+                                      "sphere lights", "spheres", "sphere lights count as spheres",
+                                      ld->scene->sphere_count, RT_MAX_OBJECTS});
 }
 
 static rt_status load_root(loader *ld, const cJSON *root)
