@@ -14,23 +14,15 @@
 
 #include <stb_image_write.h>
 
+#include "reference/scratch.h"
 #include "core/internal/input_file.h"
 #include "core/internal/texture.h"
 
 static char dir[64];
 
-static void make_dir(void)
-{
-    strcpy(dir, "/tmp/rt-input-XXXXXX");
-    cr_assert(mkdtemp(dir));
-}
+static void make_dir(void) { scratch_make(dir, sizeof dir, "rt-input"); }
 
-static void remove_dir(void)
-{
-    char command[128];
-    snprintf(command, sizeof command, "rm -rf '%s'", dir);
-    cr_expect_eq(system(command), 0);
-}
+static void remove_dir(void) { scratch_remove(dir); }
 
 /* dir/name, in one of a few static buffers. */
 static const char *in_dir(const char *name)

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "reference/scratch.h"
 #include "core/internal/mesh.h"
 
 static const float cube_v[8][3] = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1},
@@ -20,18 +21,9 @@ static const unsigned cube_f[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7
 
 static char dir[64];
 
-static void make_dir(void)
-{
-    strcpy(dir, "/tmp/rt-mesh-XXXXXX");
-    cr_assert(mkdtemp(dir));
-}
+static void make_dir(void) { scratch_make(dir, sizeof dir, "rt-mesh"); }
 
-static void remove_dir(void)
-{
-    char command[128];
-    snprintf(command, sizeof command, "rm -rf '%s'", dir);
-    cr_expect_eq(system(command), 0);
-}
+static void remove_dir(void) { scratch_remove(dir); }
 
 static const char *write_file(const char *name, const void *data, size_t size)
 {
