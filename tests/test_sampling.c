@@ -392,17 +392,18 @@ Test(sampler, seed_and_pixel_change_the_sequence)
     cr_expect_neq(sampler_get(&a, 0), sampler_get(&c, 0));
 }
 
-/* One point of the first 2^k in every elementary interval of area 2^-k:
- * for every split a + b = k, each cell of the 2^a × 2^b grid holds exactly
- * one point (a (0, k, 2)-net). Owen scrambling and Burley's index shuffle
- * both preserve this, so it must hold per pixel, for any seed. */
-static void check_net(uint32_t pixel, uint32_t seed, uint32_t dim_x, int k)
+/* One point of the first 2^k of a half (the even or the odd samples, each
+ * its own Sobol sequence, sampler.c) in every elementary interval of area
+ * 2^-k: for every split a + b = k, each cell of the 2^a × 2^b grid holds
+ * exactly one point (a (0, k, 2)-net). Owen scrambling and Burley's index
+ * shuffle both preserve this, so it must hold per pixel, for any seed. */
+static void check_net(uint32_t pixel, uint32_t seed, uint32_t dim_x, int k, uint32_t half)
 {
     uint32_t n = 1u << k;
     double *x = malloc(sizeof(double) * n), *y = malloc(sizeof(double) * n);
     for (uint32_t i = 0; i < n; i++) {
         sampler s;
-        sampler_start(&s, RT_SAMPLER_SOBOL, pixel, i, seed);
+        sampler_start(&s, RT_SAMPLER_SOBOL, pixel, 2 * i + half, seed);
         x[i] = sampler_get(&s, dim_x);
         y[i] = sampler_get(&s, dim_x + 1);
     }
@@ -417,8 +418,8 @@ static void check_net(uint32_t pixel, uint32_t seed, uint32_t dim_x, int k)
         }
         for (uint32_t c = 0; c < n; c++)
             cr_assert_eq(cells[c], 1,
-                         "pixel %u seed %u dims (%u,%u): %u points, %d in cell %u of %d×%d",
-                         pixel, seed, dim_x, dim_x + 1, n, cells[c], c, 1 << a, 1 << (k - a));
+                         "pixel %u seed %u half %u dims (%u,%u): %u points, %d in cell %u of %d×%d",
+                         pixel, seed, half, dim_x, dim_x + 1, n, cells[c], c, 1 << a, 1 << (k - a));
     }
     free(cells);
     free(x);
@@ -430,13 +431,53 @@ Test(sampler, sobol_first_points_are_stratified_per_pixel)
     const uint32_t pixels[] = {0, 1, 777, 123456};
     for (int p = 0; p < 4; p++)
         for (uint32_t seed = 0; seed < 3; seed++)
-            for (int k = 1; k <= 10; k++) {
-                check_net(pixels[p], seed, DIM_FILTER_X, k); /* the pixel filter */
-                check_net(pixels[p], seed, (uint32_t)bounce_dim(0, DIM_BSDF_U), k);
-                check_net(pixels[p], seed, (uint32_t)bounce_dim(0, DIM_LIGHT_U), k);
-            }
+            for (int k = 1; k <= 10; k++)
+                for (uint32_t half = 0; half < 2; half++) {
+                    check_net(pixels[p], seed, DIM_FILTER_X, k, half); /* the pixel filter */
+                    check_net(pixels[p], seed, (uint32_t)bounce_dim(0, DIM_BSDF_U), k, half);
+                    check_net(pixels[p], seed, (uint32_t)bounce_dim(0, DIM_LIGHT_U), k, half);
+                }
     /* (Only the first two coordinates of a 4-D block form a net, so every
      * 2-D draw sits there: filter, BSDF and light samples.) */
+}
+
+/* The even and the odd half of a pixel's samples are independent, so that
+ * (a − b)²/4 estimates the variance of their mean without bias (the film's
+ * error estimate, the denoiser). Per pixel, the means A and B of 8 points
+ * of each half of a discontinuous integrand (the indicator of a disc, the
+ * shape of an edge or a light's silhouette): their correlation over 20000
+ * pixels has a standard error of 1/√20000 = 0.007 if they are independent;
+ * halves taken from one Sobol net (one point of every consecutive pair in
+ * each) are anti-correlated, about −0.5 here. And the estimate itself:
+ * the mean of (A − B)²/4 is the variance of (A + B)/2 over the pixels. */
+Test(sampler, sobol_halves_are_independent)
+{
+    enum { PIXELS = 20000, N = 8 };
+    double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0, est = 0, sm = 0, smm = 0;
+    for (uint32_t p = 0; p < PIXELS; p++) {
+        double mean[2] = {0, 0};
+        for (uint32_t i = 0; i < 2 * N; i++) {
+            sampler s;
+            sampler_start(&s, RT_SAMPLER_SOBOL, p, i, 7);
+            double u, v;
+            sampler_get2(&s, (uint32_t)bounce_dim(0, DIM_BSDF_U), &u, &v);
+            mean[i & 1u] += ((u - 0.4) * (u - 0.4) + (v - 0.55) * (v - 0.55) < 0.09) / (double)N;
+        }
+        double a = mean[0], b = mean[1], m = 0.5 * (a + b);
+        sa += a, sb += b, saa += a * a, sbb += b * b, sab += a * b;
+        est += 0.25 * (a - b) * (a - b), sm += m, smm += m * m;
+    }
+    double n = PIXELS, cov = sab / n - (sa / n) * (sb / n);
+    double corr = cov / sqrt((saa / n - (sa / n) * (sa / n)) * (sbb / n - (sb / n) * (sb / n)));
+    double var_mean = smm / n - (sm / n) * (sm / n);
+    cr_log_info("Sobol halves, disc indicator, 8 points each: correlation %.4f, "
+                "estimated variance of the mean %.4g, measured %.4g",
+                corr, est / n, var_mean);
+    cr_assert(fabs(corr) < 0.03, "even and odd halves correlated: %.4f", corr);
+    /* est/n and var_mean are both means over 20000 pixels of a bounded
+     * quantity: a few per cent apart when the halves are independent. */
+    cr_assert(fabs(est / n / var_mean - 1.0) < 0.1, "estimated %.4g, measured %.4g", est / n,
+              var_mean);
 }
 
 Test(sampler, sobol_hands_deep_dimensions_to_the_hash)

@@ -13,6 +13,10 @@ typedef struct sampler {
     uint32_t pixel_seed; /* hash of (pixel, seed) */
     uint32_t index;      /* sample index within the pixel */
     uint32_t sample_seed; /* hash of (pixel_seed, index), for the hashed dimensions */
+    /* Sobol: the point index within the sample's half (index / 2) and the
+     * half's own scramble seed, hash of (pixel_seed, index mod 2). */
+    uint32_t point;
+    uint32_t half_seed;
 } sampler;
 
 /* Dimensions a camera path uses, so that integrators agree on them. Only the

@@ -11,7 +11,18 @@
  * Sobol sampler hands out the hashed independent numbers: stratifying deep
  * bounces gains little (their contributions are already averaged over many
  * paths) and a scrambled Sobol coordinate costs ~3× a hash, so the padding
- * made QMC lose to the independent sampler at equal time (bench/README.md). */
+ * made QMC lose to the independent sampler at equal time (bench/README.md).
+ *
+ * The even and the odd samples of a pixel are two independently scrambled
+ * Sobol sequences (sample i is point i/2 of half i mod 2), not one sequence
+ * split in two: the film keeps the halves apart to estimate the variance of
+ * the mean as (a − b)²/4, which is unbiased only when the halves are
+ * independent. Halves of one net are anti-correlated (each takes one point
+ * of every consecutive pair of the net), which made that estimate read up to
+ * 1.9× the true error at 256 spp (bench/README.md, "Error estimate"); two
+ * independent scrambles cost the combined image little of its stratification
+ * (Owen 1997: the variance of the mean of independent replicates is the
+ * replicates' variance over their count, exactly). */
 #include "../internal/sampler.h"
 
 #include "../internal/sobol_tables.h"
@@ -86,6 +97,8 @@ void sampler_start(sampler *s, rt_sampler_type type, uint32_t pixel, uint32_t in
     s->pixel_seed = hash_combine(hash_u32(seed), pixel);
     s->index = index;
     s->sample_seed = hash_combine(s->pixel_seed, index);
+    s->point = index >> 1;
+    s->half_seed = hash_combine(s->pixel_seed, index & 1u);
 }
 
 sampler sampler_stream(const sampler *s, uint32_t stream)
@@ -93,6 +106,7 @@ sampler sampler_stream(const sampler *s, uint32_t stream)
     sampler out = *s;
     out.pixel_seed = hash_combine(s->pixel_seed, stream);
     out.sample_seed = hash_combine(out.pixel_seed, out.index);
+    out.half_seed = hash_combine(out.pixel_seed, out.index & 1u);
     return out;
 }
 
@@ -104,8 +118,8 @@ double sampler_get(const sampler *s, uint32_t dim)
         uint32_t h = hash_combine(s->sample_seed, dim);
         return to_unit(hash_u32(h));
     }
-    uint32_t block_seed = hash_combine(s->pixel_seed, dim / 4u);
-    uint32_t shuffled = shuffled_index_reversed(s->index, block_seed);
+    uint32_t block_seed = hash_combine(s->half_seed, dim / 4u);
+    uint32_t shuffled = shuffled_index_reversed(s->point, block_seed);
     uint32_t x = sobol_sample_reversed(shuffled, dim % 4u);
     return to_unit(scramble_reversed(x, hash_combine(block_seed, dim % 4u + 1u)));
 }
@@ -118,8 +132,8 @@ void sampler_get2(const sampler *s, uint32_t dim, double *u, double *v)
         return;
     }
     /* Both coordinates share the block's shuffled index: one scramble less. */
-    uint32_t block_seed = hash_combine(s->pixel_seed, dim / 4u);
-    uint32_t shuffled = shuffled_index_reversed(s->index, block_seed);
+    uint32_t block_seed = hash_combine(s->half_seed, dim / 4u);
+    uint32_t shuffled = shuffled_index_reversed(s->point, block_seed);
     uint32_t x = sobol_sample_reversed(shuffled, dim % 4u);
     uint32_t y = sobol_sample_reversed(shuffled, dim % 4u + 1u);
     *u = to_unit(scramble_reversed(x, hash_combine(block_seed, dim % 4u + 1u)));
