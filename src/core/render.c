@@ -82,9 +82,16 @@ static void filter_offset(const render_context *ctx, const sampler *s, double *d
         *dy = 0.5 + sample_gaussian(v);
         return;
     case RT_FILTER_SMALLPT:
-        /* smallpt takes its 2×2 sub-pixels in turn. */
-        *dx = 0.5 + sample_smallpt(u, (int)(s->index & 1u));
-        *dy = 0.5 + sample_smallpt(v, (int)((s->index >> 1) & 1u));
+        /* smallpt takes its 2×2 sub-pixels in turn, every 4 samples, and so
+         * does each half of the samples (the even and the odd indices, the
+         * film's RT_AOV_HALF_*) every 4 of its own: sample i is sub-pixel
+         * (k & 1, (k >> 1 ^ i) & 1), k = i/2. Taking the column from i & 1
+         * put the even samples in the left column and the odd ones in the
+         * right: each half then estimated its own column, not the pixel, and
+         * (a − b)²/4 read the columns' difference as noise (1.29× the true
+         * variance of smallpt at 512 spp). */
+        *dx = 0.5 + sample_smallpt(u, (int)((s->index >> 1) & 1u));
+        *dy = 0.5 + sample_smallpt(v, (int)(((s->index >> 2) ^ s->index) & 1u));
         return;
     }
     *dx = *dy = 0.5;
