@@ -2,7 +2,7 @@
  * true relMSE (issue 13, "Validate the estimator").
  *
  *   bench_estimate SCENE.json --ref REF.pfm --size WxH --max-spp N --out DIR --name NAME
- *                  [--threads N] [--halves seeds|aov]
+ *                  [--threads N] [--halves seeds|aov] [--seed N]
  *
  * renders the scene at 4, 8, …, N spp and prints, per sample count, the
  * true relMSE of the image against the reference (bench_error --make-ref:
@@ -36,13 +36,18 @@
 typedef struct options {
     const char *scene, *ref, *out_dir, *name;
     int width, height, max_spp, threads;
-    bool aov_halves;
+    uint32_t seed; /* the first render's seed (1); the others follow it */
+    bool aov_halves, denoised;
 } options;
 
 /* The estimates of one sample count. */
 typedef struct point {
     int spp;
     double truth, value, product, box, ring, median, core;
+    double oracle, ring24, ring48; /* diagnostics: the reference², wider rings */
+    /* --denoised: the denoised image's true relMSE (per channel, and of the
+     * luminance) and its estimate as `rt render` makes it (progress.c). */
+    double dn_truth, dn_truth_lum, dn_estimate, dn_shown;
 } point;
 
 static double box3(const float *m, int w, int h, int x, int y, int c)
@@ -83,6 +88,7 @@ static void measure(const image *ref, const image *var, const float *a, const fl
 {
     int w = ref->width, h = ref->height;
     double truth = 0, floor = 0, value = 0, product = 0, box = 0, ring = 0, median = 0;
+    double oracle = 0, ring24 = 0, ring48 = 0;
     for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++)
             for (int c = 0; c < 3; c++) {
@@ -99,6 +105,11 @@ static void measure(const image *ref, const image *var, const float *a, const fl
                 double g = neighbours_mean(m, w, h, x, y, c, 1);
                 ring += d2 / (g * g + REL_EPSILON);
                 median += d2 / (fmin(ba, bb) * fmin(ba, bb) + REL_EPSILON);
+                oracle += d2 / denom;
+                double g2 = neighbours_mean(m, w, h, x, y, c, 2);
+                ring24 += d2 / (g2 * g2 + REL_EPSILON);
+                double g3 = neighbours_mean(m, w, h, x, y, c, 3);
+                ring48 += d2 / (g3 * g3 + REL_EPSILON);
             }
     double n = 3.0 * w * h;
     pt->truth = (truth - floor) / n;
@@ -107,13 +118,21 @@ static void measure(const image *ref, const image *var, const float *a, const fl
     pt->box = box / n;
     pt->ring = ring / n;
     pt->median = median / n;
+    pt->oracle = oracle / n;
+    pt->ring24 = ring24 / n;
+    pt->ring48 = ring48 / n;
 }
 
-static void print_point(const point *pt)
+static void print_point(const point *pt, bool denoised)
 {
-    printf("  %6d %11.4e %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f\n", pt->spp, pt->truth,
-           pt->value / pt->truth, pt->product / pt->truth, pt->box / pt->truth,
-           pt->ring / pt->truth, pt->median / pt->truth, pt->core / pt->truth);
+    printf("  %6d %11.4e %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f | %7.3f %7.3f %7.3f", pt->spp,
+           pt->truth, pt->value / pt->truth, pt->product / pt->truth, pt->box / pt->truth,
+           pt->ring / pt->truth, pt->median / pt->truth, pt->core / pt->truth,
+           pt->oracle / pt->truth, pt->ring24 / pt->truth, pt->ring48 / pt->truth);
+    if (denoised)
+        printf(" | %11.4e %11.4e %11.4e %11.4e %7.3f", pt->dn_truth, pt->dn_truth_lum,
+               pt->dn_estimate, pt->dn_shown, pt->dn_shown / pt->dn_truth);
+    putchar('\n');
     fflush(stdout);
 }
 
@@ -127,12 +146,19 @@ static void point_add(point *a, const point *b, double w)
     a->ring += w * b->ring;
     a->median += w * b->median;
     a->core += w * b->core;
+    a->oracle += w * b->oracle;
+    a->ring24 += w * b->ring24;
+    a->ring48 += w * b->ring48;
+    a->dn_truth += w * b->dn_truth;
+    a->dn_truth_lum += w * b->dn_truth_lum;
+    a->dn_estimate += w * b->dn_estimate;
+    a->dn_shown += w * b->dn_shown;
 }
 
 static rt_renderer *make_renderer(rt_scene *scene, uint32_t seed, int spp, const options *o,
                                   unsigned aovs)
 {
-    scene->integrator.seed = seed;
+    scene->integrator.seed = o->seed - 1u + seed;
     scene->integrator.spp = spp;
     rt_renderer *r = NULL;
     rt_error err;
@@ -196,7 +222,7 @@ static bool run_seed_halves(rt_scene *scene, const options *o, const image *ref,
             rt_renderer_free(extra[0]);
             rt_renderer_free(extra[1]);
         }
-        print_point(pt);
+        print_point(pt, false);
     }
     rt_renderer_free(r[0]);
     rt_renderer_free(r[1]);
@@ -206,7 +232,54 @@ static bool run_seed_halves(rt_scene *scene, const options *o, const image *ref,
     return ok;
 }
 
-/* Measures one render with halves as it is now. */
+static double luminance(const float *rgb)
+{
+    return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2];
+}
+
+/* The render denoised (rt_renderer_denoise) against the reference: its
+ * true relMSE per channel, less the reference's noise as for the raw image;
+ * of the luminance (the reference's luminance variance taken at its upper
+ * bound, channels fully correlated); and the estimate `rt render` shows
+ * (src/cli/progress.c estimate_denoised_relmse: the denoiser's estimated
+ * squared error of the luminance over the denoised luminance² + ε, the raw
+ * estimate when that mean is negative). */
+static bool measure_denoised(rt_renderer *r, const image *ref, const image *var, float *out,
+                             float *error, point *pt)
+{
+    rt_denoise_options d = {.threads = 0, .error = error};
+    rt_error err;
+    if (rt_renderer_denoise(r, &d, out, &err) != RT_OK) {
+        fprintf(stderr, "bench_estimate: %s\n", err.message);
+        return false;
+    }
+    size_t pixels = (size_t)ref->width * ref->height;
+    double truth = 0, floor = 0, lum = 0, lum_floor = 0, estimate = 0;
+    for (size_t p = 0; p < pixels; p++) {
+        double sd = 0.0;
+        for (int c = 0; c < 3; c++) {
+            size_t i = 3 * p + c;
+            double y = ref->rgb[i], denom = y * y + REL_EPSILON, e = out[i] - y;
+            truth += e * e / denom;
+            floor += var->rgb[i] / denom;
+            static const double weight[3] = {0.2126, 0.7152, 0.0722};
+            sd += weight[c] * sqrt(var->rgb[i]);
+        }
+        double ly = luminance(&ref->rgb[3 * p]), le = luminance(&out[3 * p]) - ly;
+        lum += le * le / (ly * ly + REL_EPSILON);
+        lum_floor += sd * sd / (ly * ly + REL_EPSILON);
+        double ld = luminance(&out[3 * p]);
+        estimate += error[p] / (ld * ld + REL_EPSILON);
+    }
+    pt->dn_truth = (truth - floor) / (3.0 * pixels);
+    pt->dn_truth_lum = (lum - lum_floor) / pixels;
+    pt->dn_estimate = estimate / pixels;
+    pt->dn_shown = pt->dn_estimate >= 0.0 ? pt->dn_estimate : pt->core;
+    return true;
+}
+
+/* Measures one render with halves as it is now (and denoised, with
+ * --denoised: out and error are its buffers). */
 static bool measure_render(rt_renderer *r, const options *o, const image *ref, const image *var,
                            float *a, float *b, float *m, point *pt)
 {
@@ -216,8 +289,10 @@ static bool measure_render(rt_renderer *r, const options *o, const image *ref, c
     rt_renderer_copy_radiance(r, m);
     measure(ref, var, a, b, m, pt);
     pt->core = rt_renderer_estimate_relmse(r);
-    (void)o;
-    return true;
+    if (!o->denoised)
+        return true;
+    /* a and b are free again: the denoised image and its error. */
+    return measure_denoised(r, ref, var, a, b, pt);
 }
 
 /* One render (seed 1), progressive; its even and odd samples are the
@@ -226,7 +301,8 @@ static bool measure_render(rt_renderer *r, const options *o, const image *ref, c
 static bool run_aov_halves(rt_scene *scene, const options *o, const image *ref,
                            const image *var, point *pts, int *count)
 {
-    const unsigned halves = RT_AOV_BIT(RT_AOV_HALF_EVEN) | RT_AOV_BIT(RT_AOV_HALF_ODD);
+    const unsigned halves = o->denoised ? RT_DENOISE_AOVS
+                                        : RT_AOV_BIT(RT_AOV_HALF_EVEN) | RT_AOV_BIT(RT_AOV_HALF_ODD);
     size_t n = (size_t)o->width * o->height * 3;
     float *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b), *m = malloc(n * sizeof *m);
     rt_renderer *r = make_renderer(scene, 1, o->max_spp, o, halves);
@@ -251,7 +327,7 @@ static bool run_aov_halves(rt_scene *scene, const options *o, const image *ref,
                 point_add(pt, &one, 1.0 / renders);
             rt_renderer_free(extra);
         }
-        print_point(pt);
+        print_point(pt, o->denoised);
     }
     rt_renderer_free(r);
     free(a);
@@ -270,11 +346,18 @@ static bool write_csv(const options *o, const point *pts, int count)
         return false;
     }
     fprintf(f, "spp,true_relmse,est_value,est_product,est_box,est_ring8,est_minhalf,est_core,"
-               "ratio_core\n");
-    for (int i = 0; i < count; i++)
-        fprintf(f, "%d,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.4f\n", pts[i].spp, pts[i].truth,
-                pts[i].value, pts[i].product, pts[i].box, pts[i].ring, pts[i].median,
-                pts[i].core, pts[i].core / pts[i].truth);
+               "ratio_core,est_oracle,est_ring24,est_ring48%s\n",
+            o->denoised ? ",denoised_true,denoised_true_lum,denoised_est,denoised_shown" : "");
+    for (int i = 0; i < count; i++) {
+        const point *p = &pts[i];
+        fprintf(f, "%d,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.4f,%.6e,%.6e,%.6e", p->spp, p->truth,
+                p->value, p->product, p->box, p->ring, p->median, p->core, p->core / p->truth,
+                p->oracle, p->ring24, p->ring48);
+        if (o->denoised)
+            fprintf(f, ",%.6e,%.6e,%.6e,%.6e", p->dn_truth, p->dn_truth_lum, p->dn_estimate,
+                    p->dn_shown);
+        fputc('\n', f);
+    }
     return fclose(f) == 0;
 }
 
@@ -296,7 +379,7 @@ static void report_worst(const point *pts, int count)
 
 static bool parse_options(int argc, char **argv, options *o)
 {
-    *o = (options){.max_spp = 1024};
+    *o = (options){.max_spp = 1024, .seed = 1};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (a[0] != '-') {
@@ -320,13 +403,18 @@ static bool parse_options(int argc, char **argv, options *o)
             o->max_spp = atoi(v);
         else if (strcmp(a, "--threads") == 0)
             o->threads = atoi(v);
+        else if (strcmp(a, "--denoised") == 0 && (strcmp(v, "yes") == 0 || strcmp(v, "no") == 0))
+            o->denoised = strcmp(v, "yes") == 0;
+        else if (strcmp(a, "--seed") == 0)
+            o->seed = (uint32_t)strtoul(v, NULL, 10);
         else if (strcmp(a, "--halves") == 0 && (strcmp(v, "seeds") == 0 || strcmp(v, "aov") == 0))
             o->aov_halves = strcmp(v, "aov") == 0;
         else
             return false;
     }
     return o->scene && o->ref && o->out_dir && o->name && o->width > 0 &&
-           o->max_spp >= MIN_SPP && o->max_spp <= RT_MAX_SPP && o->threads >= 0;
+           o->max_spp >= MIN_SPP && o->max_spp <= RT_MAX_SPP && o->threads >= 0 &&
+           (!o->denoised || o->aov_halves);
 }
 
 int main(int argc, char **argv)
@@ -334,7 +422,8 @@ int main(int argc, char **argv)
     options o;
     if (!parse_options(argc, argv, &o)) {
         fputs("usage: bench_estimate SCENE.json --ref REF.pfm --size WxH --max-spp N --out DIR\n"
-              "                      --name NAME [--threads N] [--halves seeds|aov]\n",
+              "                      --name NAME [--threads N] [--halves seeds|aov]\n"
+              "                      [--seed N] [--denoised yes|no (with --halves aov)]\n",
               stderr);
         return 2;
     }
@@ -362,9 +451,12 @@ int main(int argc, char **argv)
     point pts[32];
     int count = 0;
     printf("%s (%s), %d×%d, halves from %s; estimate/true per denominator:\n"
-           "  %6s %11s %7s %7s %7s %7s %7s %7s\n",
+           "  %6s %11s %7s %7s %7s %7s %7s %7s | %7s %7s %7s\n",
            o.name, o.scene, o.width, o.height, o.aov_halves ? "even/odd samples" : "seeds",
-           "spp", "true", "value", "product", "box", "ring8", "minhalf", "core");
+           "spp", "true", "value", "product", "box", "ring8", "minhalf", "core", "oracle",
+           "ring24", "ring48");
+    if (o.denoised)
+        printf("  (then, denoised: true relMSE, true of the luminance, estimate, shown, shown/true)\n");
     bool ok = o.aov_halves ? run_aov_halves(&scene, &o, &ref, &var, pts, &count)
                            : run_seed_halves(&scene, &o, &ref, &var, pts, &count);
     if (ok) {
