@@ -1,9 +1,12 @@
 /* test_error_estimate.c — src/core/film/error_estimate.c: the relMSE
- * estimated from two independent halves. A noise-free image gives exactly
- * 0; halves drawn with a known variance give the known relMSE within the
- * stated statistical tolerance; a real render's estimate agrees with the
- * spread of independent seeds; the estimate does not depend on the thread
- * count. The CLI's --target-relmse and --denoise are in the tests below
+ * estimated from two independent halves. A noise-free image (and a
+ * noise-free render) gives exactly 0; halves drawn with a known variance
+ * give the known relMSE within the stated statistical tolerance; a real
+ * render's estimate agrees with the spread of independent seeds, and
+ * matches it within −20 %/+25 % where the denominator's stand-in is good
+ * (which fails with the halves of one Sobol net, or with smallpt's filter
+ * splitting the sub-pixels between the halves); the estimate does not
+ * depend on the thread count. The CLI's --target-relmse and --denoise are in the tests below
  * that run $RT_BIN. */
 #include <criterion/criterion.h>
 #include <fcntl.h>
@@ -177,6 +180,24 @@ Test(error_estimate, one_sample_has_no_estimate)
     rt_scene_free(&scene);
 }
 
+/* A render with no noise has an estimate of exactly 0: every camera ray
+ * of an empty scene sees the background, whichever sub-pixel it aims at. */
+Test(error_estimate, noise_free_render_is_exactly_zero)
+{
+    static const char json[] = "{\"integrator\": {\"type\": \"path\", \"spp\": 16},"
+                               " \"background\": [0.7, 0.2, 0.05], \"objects\": []}";
+    rt_scene scene;
+    rt_error err;
+    cr_assert_eq(rt_scene_load_string(&scene, json, strlen(json), "empty.json", &err), RT_OK,
+                 "%s", err.message);
+    scene.width = 12;
+    scene.height = 8;
+    rt_renderer *r = render(&scene, 2, 16);
+    cr_expect_eq(rt_renderer_estimate_relmse(r), 0.0);
+    rt_renderer_free(r);
+    rt_scene_free(&scene);
+}
+
 /* The estimate is a function of the samples only: any thread count gives
  * the same bits. */
 Test(error_estimate, deterministic_for_any_thread_count)
@@ -200,19 +221,13 @@ Test(error_estimate, deterministic_for_any_thread_count)
  * channel the seeds' sample variance s² is the true variance of a render,
  * divided by the seeds' mean² + 1e-2 (the mean of SEEDS renders: nearly
  * the true value). The estimates are averaged over the same SEEDS renders.
- * At 64 spp the issue's ±30 % holds. At 8 spp the estimate is high, by the
- * measured 1.6× (smallpt) to 2.1× (cornell) at 96×72: its stand-in for
- * the true value, the 8 neighbours' mean, is too small at the edges of the
- * lights and where few samples hit anything (error_estimate.c); the test
- * bounds it to [0.7, 2.5]. Fireflies make both sides heavy-tailed: with
- * 16 seeds of 96×72×3 channels the measured ratio moves by ±10 % between
- * seed sets. */
-static void expect_estimate_matches_seeds(const char *path, int spp, double lo, double hi)
+ * Returns estimate / truth. */
+static double estimate_over_seeds(const char *path, int width, int height, int spp)
 {
-    enum { W = 96, H = 72, SEEDS = 16 };
-    const size_t n = (size_t)W * H * 3;
+    enum { SEEDS = 16 };
+    const size_t n = (size_t)width * height * 3;
     rt_scene scene;
-    load(&scene, path, W, H);
+    load(&scene, path, width, height);
     double *sum = calloc(n, sizeof *sum), *sum2 = calloc(n, sizeof *sum2);
     float *rgb = malloc(n * sizeof *rgb);
     cr_assert(sum && sum2 && rgb);
@@ -235,21 +250,52 @@ static void expect_estimate_matches_seeds(const char *path, int spp, double lo, 
         spread += variance / (mean * mean + 1e-2);
     }
     spread /= (double)n;
-    cr_expect(estimate > lo * spread && estimate < hi * spread,
-              "%s at %d spp: estimated relMSE %.4e, the seeds' spread %.4e (ratio %.3f)", path,
-              spp, estimate, spread, estimate / spread);
+    cr_log_info("%s %d×%d at %d spp: estimated relMSE %.4e, the seeds' spread %.4e (ratio %.3f)",
+                path, width, height, spp, estimate, spread, estimate / spread);
     free(sum);
     free(sum2);
     free(rgb);
     rt_scene_free(&scene);
+    return estimate / spread;
 }
 
+static void expect_estimate_matches_seeds(const char *path, int width, int height, int spp,
+                                          double lo, double hi)
+{
+    double ratio = estimate_over_seeds(path, width, height, spp);
+    cr_expect(ratio > lo && ratio < hi, "%s at %d spp: estimate / true relMSE %.3f (allowed %g..%g)",
+              path, spp, ratio, lo, hi);
+}
+
+/* At 8 spp the estimate is high: its stand-in for the true value, the 8
+ * neighbours' mean, is typically below the mean where the neighbours are
+ * themselves heavy-tailed (the edges of lights, README "Error estimate");
+ * the test bounds it to [0.7, 2.5]. At 64 spp the issue's ±30 % holds.
+ * Fireflies make both sides heavy-tailed: with 16 seeds of 96×72×3
+ * channels the measured ratio moves by ±10 % between seed sets. */
 Test(error_estimate, agrees_with_the_spread_of_seeds, .timeout = 300)
 {
-    expect_estimate_matches_seeds("scenes/cornell.json", 8, 0.7, 2.5);
-    expect_estimate_matches_seeds("scenes/cornell.json", 64, 0.7, 1.3);
-    expect_estimate_matches_seeds("scenes/smallpt.json", 8, 0.7, 2.5);
-    expect_estimate_matches_seeds("scenes/smallpt.json", 64, 0.7, 1.3);
+    expect_estimate_matches_seeds("scenes/cornell.json", 96, 72, 8, 0.7, 2.5);
+    expect_estimate_matches_seeds("scenes/cornell.json", 96, 72, 64, 0.7, 1.3);
+    expect_estimate_matches_seeds("scenes/smallpt.json", 96, 72, 8, 0.7, 2.5);
+    expect_estimate_matches_seeds("scenes/smallpt.json", 96, 72, 64, 0.7, 1.3);
+}
+
+/* Where the stand-in for the true value is good (smooth diffuse shading,
+ * no lights in view: the bunny), the estimate is the true relMSE within
+ * −20 %/+25 % at 64 and 256 spp (measured 0.96 and 0.97), because the even
+ * and the odd halves are independent estimates of the pixel (sampler.c).
+ * With halves taken from one Sobol net (the sampler before 9708d1e) they
+ * are anti-correlated: 1.64 and 1.70 here. Smallpt's filter takes its 2×2
+ * sub-pixels in turn (render.c); when the even samples took the left
+ * column and the odd the right, each half estimated its own column and
+ * the estimate read 10.5× the truth at 24×18 (large pixels), 256 spp;
+ * now 0.98. */
+Test(error_estimate, matches_the_true_relmse_with_independent_halves, .timeout = 300)
+{
+    expect_estimate_matches_seeds("scenes/bunny.json", 48, 48, 64, 0.8, 1.25);
+    expect_estimate_matches_seeds("scenes/bunny.json", 32, 32, 256, 0.8, 1.25);
+    expect_estimate_matches_seeds("scenes/smallpt.json", 24, 18, 256, 0.8, 1.25);
 }
 
 /* ------------------------------------------------------------ rt render */
