@@ -2,24 +2,33 @@
  * true relMSE (issue 13, "Validate the estimator").
  *
  *   bench_estimate SCENE.json --ref REF.pfm --size WxH --max-spp N --out DIR --name NAME
- *                  [--threads N] [--halves seeds|aov] [--seed N]
+ *                  [--threads N] [--halves seeds|aov] [--seed N] [--denoised yes|no]
  *
  * renders the scene at 4, 8, …, N spp and prints, per sample count, the
  * true relMSE of the image against the reference (bench_error --make-ref:
  * REF.pfm and REF.var.pfm), less the reference's own noise exactly as
  * bench_error does (E[(x−ref)²] = MSE(x) + Var(ref)), and the estimate from
  * the image's two halves alone, with the core's denominator and with the
- * stand-ins it was chosen from (error_estimate.c says why):
+ * stand-ins it was chosen from (error_estimate.c says why), as ratios
+ * estimate / true:
  *   value    (a−b)²/4 / (m² + ε),        m = (a+b)/2, the pixel's value
  *   product  (a−b)²/4 / (max(a·b,0) + ε), unbiased for y² (independent halves)
  *   box      (a−b)²/4 / (box3(m)² + ε),   the value smoothed over 3×3 pixels
  *   ring8    (a−b)²/4 / (ring8(m)² + ε),  the 8 neighbours' mean (the core's)
  *   minhalf  (a−b)²/4 / (min(box3(a), box3(b))² + ε)
  *   core     rt_estimate_relmse (or rt_renderer_estimate_relmse with aov halves)
+ * and diagnostics:
+ *   oracle   (a−b)²/4 / (ref² + ε): the numerator alone (1 if it is unbiased)
+ *   ring24, ring48   the 24 and 48 neighbours' means (5×5, 7×7 rings)
+ *   maxmin   (a−b)²/4 / (max(ring8(m), min(a, b))² + ε)
  * The halves are two renders with seeds 1 and 2, N/2 spp each ("seeds"),
- * or, with --halves aov, one render's even and odd samples (RT_AOV_HALF_*).
- * Below 64 spp a point averages 64/spp renders (other seeds). Writes
- * DIR/estimate_NAME.csv; bench/plot_estimate.gp plots it. */
+ * or, with --halves aov, one render's even and odd samples (RT_AOV_HALF_*,
+ * what the core uses). --seed moves every seed by the same offset. Below 64
+ * spp a point averages 64/spp renders (other seeds). --denoised yes (with
+ * aov halves) also denoises each render and prints the denoised image's
+ * true relMSE (per channel and of the luminance) and the estimate `rt
+ * render` shows for it. Writes DIR/estimate_NAME.csv; bench/plot_estimate.gp
+ * plots it. */
 #include <errno.h>
 #include <math.h>
 #include <stdint.h>
@@ -45,6 +54,7 @@ typedef struct point {
     int spp;
     double truth, value, product, box, ring, median, core;
     double oracle, ring24, ring48; /* diagnostics: the reference², wider rings */
+    double maxmin; /* max(ring8, min(a, b)) */
     /* --denoised: the denoised image's true relMSE (per channel, and of the
      * luminance) and its estimate as `rt render` makes it (progress.c). */
     double dn_truth, dn_truth_lum, dn_estimate, dn_shown;
@@ -88,7 +98,7 @@ static void measure(const image *ref, const image *var, const float *a, const fl
 {
     int w = ref->width, h = ref->height;
     double truth = 0, floor = 0, value = 0, product = 0, box = 0, ring = 0, median = 0;
-    double oracle = 0, ring24 = 0, ring48 = 0;
+    double oracle = 0, ring24 = 0, ring48 = 0, maxmin = 0;
     for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++)
             for (int c = 0; c < 3; c++) {
@@ -104,6 +114,8 @@ static void measure(const image *ref, const image *var, const float *a, const fl
                 box += d2 / (s * s + REL_EPSILON);
                 double g = neighbours_mean(m, w, h, x, y, c, 1);
                 ring += d2 / (g * g + REL_EPSILON);
+                double mm = fmax(g, fmin((double)a[i], (double)b[i]));
+                maxmin += d2 / (mm * mm + REL_EPSILON);
                 median += d2 / (fmin(ba, bb) * fmin(ba, bb) + REL_EPSILON);
                 oracle += d2 / denom;
                 double g2 = neighbours_mean(m, w, h, x, y, c, 2);
@@ -121,6 +133,7 @@ static void measure(const image *ref, const image *var, const float *a, const fl
     pt->oracle = oracle / n;
     pt->ring24 = ring24 / n;
     pt->ring48 = ring48 / n;
+    pt->maxmin = maxmin / n;
 }
 
 static void print_point(const point *pt, bool denoised)
@@ -129,6 +142,7 @@ static void print_point(const point *pt, bool denoised)
            pt->truth, pt->value / pt->truth, pt->product / pt->truth, pt->box / pt->truth,
            pt->ring / pt->truth, pt->median / pt->truth, pt->core / pt->truth,
            pt->oracle / pt->truth, pt->ring24 / pt->truth, pt->ring48 / pt->truth);
+    printf(" %7.3f", pt->maxmin / pt->truth);
     if (denoised)
         printf(" | %11.4e %11.4e %11.4e %11.4e %7.3f", pt->dn_truth, pt->dn_truth_lum,
                pt->dn_estimate, pt->dn_shown, pt->dn_shown / pt->dn_truth);
@@ -149,6 +163,7 @@ static void point_add(point *a, const point *b, double w)
     a->oracle += w * b->oracle;
     a->ring24 += w * b->ring24;
     a->ring48 += w * b->ring48;
+    a->maxmin += w * b->maxmin;
     a->dn_truth += w * b->dn_truth;
     a->dn_truth_lum += w * b->dn_truth_lum;
     a->dn_estimate += w * b->dn_estimate;
@@ -346,13 +361,13 @@ static bool write_csv(const options *o, const point *pts, int count)
         return false;
     }
     fprintf(f, "spp,true_relmse,est_value,est_product,est_box,est_ring8,est_minhalf,est_core,"
-               "ratio_core,est_oracle,est_ring24,est_ring48%s\n",
+               "ratio_core,est_oracle,est_ring24,est_ring48,est_maxmin%s\n",
             o->denoised ? ",denoised_true,denoised_true_lum,denoised_est,denoised_shown" : "");
     for (int i = 0; i < count; i++) {
         const point *p = &pts[i];
-        fprintf(f, "%d,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.4f,%.6e,%.6e,%.6e", p->spp, p->truth,
-                p->value, p->product, p->box, p->ring, p->median, p->core, p->core / p->truth,
-                p->oracle, p->ring24, p->ring48);
+        fprintf(f, "%d,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.6e,%.4f,%.6e,%.6e,%.6e,%.6e", p->spp,
+                p->truth, p->value, p->product, p->box, p->ring, p->median, p->core,
+                p->core / p->truth, p->oracle, p->ring24, p->ring48, p->maxmin);
         if (o->denoised)
             fprintf(f, ",%.6e,%.6e,%.6e,%.6e", p->dn_truth, p->dn_truth_lum, p->dn_estimate,
                     p->dn_shown);
@@ -451,10 +466,10 @@ int main(int argc, char **argv)
     point pts[32];
     int count = 0;
     printf("%s (%s), %d×%d, halves from %s; estimate/true per denominator:\n"
-           "  %6s %11s %7s %7s %7s %7s %7s %7s | %7s %7s %7s\n",
+           "  %6s %11s %7s %7s %7s %7s %7s %7s | %7s %7s %7s %7s\n",
            o.name, o.scene, o.width, o.height, o.aov_halves ? "even/odd samples" : "seeds",
            "spp", "true", "value", "product", "box", "ring8", "minhalf", "core", "oracle",
-           "ring24", "ring48");
+           "ring24", "ring48", "maxmin");
     if (o.denoised)
         printf("  (then, denoised: true relMSE, true of the luminance, estimate, shown, shown/true)\n");
     bool ok = o.aov_halves ? run_aov_halves(&scene, &o, &ref, &var, pts, &count)

@@ -8,8 +8,14 @@
 #              curve among them);
 #   denoise    the denoiser's speed at 512×512 (bench_denoise), and raw against
 #              denoised error up to DENOISE_MAX_SPP (256) on smallpt, cornell
-#              and bunny, in bench/out/denoise/.
-# BENCH_ONLY=speed,callgrind,error,denoise picks parts; REPS, POV_REPS set repetitions.
+#              and bunny, in bench/out/denoise/;
+#   estimate   the error estimate against the true relMSE (bench_estimate, the
+#              render's own even/odd halves) up to ESTIMATE_MAX_SPP (256) on
+#              cornell, smallpt, bunny and materials at reduced sizes, against
+#              the NAME_small references (4096 spp, materials 8192, or
+#              ESTIMATE_REF_SPP; rendered here when missing or stale), in
+#              bench/out/estimate/.
+# BENCH_ONLY=speed,callgrind,error,denoise,estimate picks parts; REPS, POV_REPS set repetitions.
 # Everything printed is also in bench/out/bench.log.
 set -euo pipefail
 BUILD=${1:-build}
@@ -18,7 +24,7 @@ OUT=bench/out
 mkdir -p "$OUT"
 REPS=${REPS:-9}
 POV_REPS=${POV_REPS:-5}
-ONLY=${BENCH_ONLY:-speed,callgrind,error,denoise}
+ONLY=${BENCH_ONLY:-speed,callgrind,error,denoise,estimate}
 SIZE=1024
 CORES=$(nproc)
 TMP=$(mktemp -d)
@@ -160,6 +166,40 @@ if part denoise; then
             --max-spp "$DENOISE_MAX_SPP" --out "$OUT/denoise" --name "$name" --variants denoised
         gnuplot -e "dir='$OUT/denoise'; name='$name'" bench/plot_error.gp
         echo "plot: $OUT/denoise/${name}_error.png, data: $OUT/denoise/${name}_{full,denoised}.csv"
+    done
+fi
+
+# ---------------------------------------------------------------- estimate
+if part estimate; then
+    ESTIMATE_MAX_SPP=${ESTIMATE_MAX_SPP:-256}
+    mkdir -p "$OUT/estimate" bench/refs
+    # name, scene, size, reference spp (ESTIMATE_REF_SPP overrides it): the
+    # reduced sizes of bench/README.md "Error estimate", whose NAME_small
+    # references its "Denoising" runs use too; materials is firefly-bound,
+    # so its reference has twice the samples.
+    for spec in "cornell scenes/cornell.json 128x128 4096" "smallpt scenes/smallpt.json 128x96 4096" \
+                "bunny scenes/bunny.json 96x96 4096" "materials scenes/materials.json 96x72 8192"; do
+        read -r name scene size ref_spp <<< "$spec"
+        ref_spp=${ESTIMATE_REF_SPP:-$ref_spp}
+        ref=bench/refs/${name}_small
+        want="scene $scene sha256 $(sha256sum "$scene" | cut -d' ' -f1) size $size spp $ref_spp"
+        if [ ! -f "$ref.pfm" ] || [ "$(cat "$ref.meta" 2>/dev/null)" != "$want" ]; then
+            echo
+            echo "== reference for the estimate of $name missing or stale: rendering it ($ref_spp spp; minutes)"
+            "$BUILD/bench/bench_error" "$scene" --make-ref "$ref.pfm" --size "$size" \
+                --spp "$ref_spp" | tee "$ref.log"
+            echo "$want" > "$ref.meta"
+        fi
+        echo
+        echo "== estimate: $name at $size, the even/odd halves' estimate against the truth up to $ESTIMATE_MAX_SPP spp"
+        "$BUILD/bench/bench_estimate" "$scene" --ref "$ref.pfm" --size "$size" \
+            --max-spp "$ESTIMATE_MAX_SPP" --out "$OUT/estimate" --name "$name" --halves aov \
+            | tee "$OUT/estimate/estimate_$name.txt"
+        gnuplot -e "dir='$OUT/estimate'; name='$name'" bench/plot_estimate.gp
+        awk -F, 'NR > 1 { r = $9; if (r < 0.7 || r > 1.3) { bad = bad sprintf(" %d spp (%.2f)", $1, r) } }
+                 END { print "target ±30 %: " (bad ? "missed at" bad : "met at every count") }' \
+            "$OUT/estimate/estimate_$name.csv"
+        echo "plot: $OUT/estimate/estimate_$name.png, data: $OUT/estimate/estimate_$name.{csv,txt}"
     done
 fi
 
