@@ -13,7 +13,7 @@ set xtics (4, 8, 16, 32, 64, 128, 256, 512, 1024)
 set grid xtics ytics mytics lc rgb "#dddddd"
 set xlabel "samples per pixel"
 set ylabel "relMSE"
-set key bottom left
+set key top right
 set title sprintf("%s: estimated relMSE (from the even/odd halves) against the truth", name)
 f = sprintf("%s/estimate_%s.csv", dir, name)
 # columns: 1 spp, 2 true, 3 value, 4 product, 5 box, 6 ring8, 7 minhalf, 8 core,

@@ -12,22 +12,28 @@
  * both the same so estimated and measured values compare).
  *
  * The true y is unknown, and the stand-in decides the estimate at low
- * sample counts (bench/bench_estimate.c measured five on cornell, 128×96,
- * even/odd halves, 4–64 spp, estimate/true):
+ * sample counts (bench/bench_estimate.c measured them on cornell, 128²,
+ * even/odd halves, 4–64 spp, estimate/true; with the reference's own value
+ * as y the estimate reads 0.99–1.01, so the numerator is unbiased):
  *   m², the pixel's own value: E[m²] = y² + Var(m), and a firefly divides
- *     its own noise by itself: 0.25–0.56;
+ *     its own noise by itself: 0.20–0.43;
  *   a·b = m² − (a−b)²/4, unbiased for y² but near 0 where one half caught
- *     the firefly and the other did not: 0.38–0.75 (40–100× high on
+ *     the firefly and the other did not: 0.31–0.57 (40–100× high on
  *     synthetic sparse pixels);
- *   the 3×3 mean of m, the pixel included: 0.42–1.04;
- *   the mean of the 8 neighbours, the pixel excluded: 1.20–1.38;
- *   the smaller of the halves' 3×3 means: 1.27–1.62.
+ *   the 3×3 mean of m, the pixel included: 0.37–0.90;
+ *   the mean of the 8 neighbours, the pixel excluded: 1.13–1.51;
+ *   the smaller of the halves' 3×3 means: 1.16–1.62;
+ *   wider rings of neighbours (24, 48): no better (1.16–1.36);
+ *   max(8 neighbours' mean, min(a, b)): 1.02–1.32 here, but 0.87–0.93
+ *     on bunny and smallpt at every count (too low: the max keeps only the
+ *     low side of the neighbours' error), so not taken.
  * The neighbours' mean is independent of the pixel's own samples, so a
- * firefly cannot hide itself; it errs high (never low) where the
- * neighbours are darker than the pixel: at the edges of lights, and where
- * few samples hit anything, so that --target-relmse renders longer rather
- * than stopping early. bench/README.md "Error estimate" has the numbers on
- * cornell, smallpt and bunny from 4 to 1024 spp. */
+ * firefly cannot hide itself; it errs high (rarely low) where the
+ * neighbours are darker than the pixel or miss the rare paths that carry
+ * its mean: at the edges of lights, at highlights and caustics, so that
+ * --target-relmse renders longer rather than stopping early.
+ * bench/README.md "Error estimate" has the numbers on cornell, smallpt,
+ * bunny and materials from 4 to 1024 spp. */
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
