@@ -1,7 +1,8 @@
 /* progress.c — `rt render`'s progress line and error estimate (progress.h).
  * The raw estimate is the core's (rt_renderer_estimate_relmse: the halves'
- * (a−b)²/4 over a·b + 1e-2); the denoised one is the denoiser's own error
- * estimate (rt_denoise_options.error) over the denoised value² + 1e-2. */
+ * (a−b)²/4 over the 8 neighbours' mean² + 1e-2); the denoised one is the
+ * denoiser's own error estimate (rt_denoise_options.error) over the
+ * denoised value² + 1e-2 (it reads high: bench/README.md "Error estimate"). */
 #include <math.h>
 #include <stdlib.h>
 
@@ -42,9 +43,8 @@ bool estimate_denoise(render_estimate *e, const rt_renderer *renderer, float *ou
     bool ok = rt_renderer_denoise(renderer, &options, out, err) == RT_OK;
     double denoised = ok ? estimate_denoised_relmse(out, error, width, height) : -1.0;
     /* The per-pixel estimates are unbiased, so their mean can come out below
-     * zero where the halves overstate the noise (Sobol's even and odd
-     * samples, README "Error estimate"); the raw image's estimate, which errs
-     * high, stands in then, so that --target-relmse never stops on it. */
+     * zero by chance; the raw image's estimate, which errs high, stands in
+     * then, so that --target-relmse never stops on it. */
     e->denoised = !ok ? -1.0 : denoised >= 0.0 ? denoised : e->raw;
     free(error);
     return ok;
