@@ -268,11 +268,15 @@ static void expect_estimate_matches_seeds(const char *path, int width, int heigh
 }
 
 /* At 8 spp the estimate is high: its stand-in for the true value, the 8
- * neighbours' mean, is typically below the mean where the neighbours are
- * themselves heavy-tailed (the edges of lights, README "Error estimate");
- * the test bounds it to [0.7, 2.5]. At 64 spp the issue's ±30 % holds.
- * Fireflies make both sides heavy-tailed: with 16 seeds of 96×72×3
- * channels the measured ratio moves by ±10 % between seed sets. */
+ * neighbours' mean, is usually below the mean where the neighbours are
+ * themselves heavy-tailed (the light's image in cornell's glass ball,
+ * README "Error estimate"), and the seeds' spread, a sample variance of
+ * heavy-tailed renders, is usually below its expectation: measured 2.20
+ * (cornell) and 1.46 (smallpt) here, where bench_estimate against
+ * references reads 1.26 and 1.04; the test bounds it to [0.7, 2.5]. At 64
+ * spp the issue's ±30 % holds (1.10, 1.00). Fireflies make both sides
+ * heavy-tailed: with 16 seeds of 96×72×3 channels the measured ratio moves
+ * by ±10 % between seed sets. */
 Test(error_estimate, agrees_with_the_spread_of_seeds, .timeout = 300)
 {
     expect_estimate_matches_seeds("scenes/cornell.json", 96, 72, 8, 0.7, 2.5);
