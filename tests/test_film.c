@@ -6,10 +6,14 @@
  * The noise: the adaptive and the uniform render share their seed, so a
  * pixel's estimating samples are the uniform render's first N; the
  * per-pixel differences δ (of luminance) are independent across pixels
- * and have mean 0 when the estimator is unbiased. A region's mean δ is
+ * and have mean 0 when the estimator is unbiased. The image's mean δ is
  * compared with 4 standard errors, sd(δ)/√(pixels), measured on the same
- * render: a false alarm has probability ~6e-5 per region for a Gaussian
- * mean. */
+ * render, each of the 16 regions' with 5.5: smallpt's regions are
+ * heavy-tailed (caustic fireflies), far from the Gaussian's 6e-5 per region
+ * beyond 4 se: the worst of the 16 regions in each of 54 unbiased runs (9
+ * seeds × 3 targets × two sub-pixel orders of smallpt's filter,
+ * 2026-12-17) was 1.2–3.8 se, and twice 4.23 and 5.12; the image mean of
+ * the self-decided rule is 5.1 se too dark. */
 #include <criterion/criterion.h>
 #include <math.h>
 #include <stdio.h>
@@ -21,6 +25,7 @@
 #define REGIONS_X 4
 #define REGIONS_Y 4
 #define TOLERANCE_SE 4.0
+#define REGION_TOLERANCE_SE 5.5
 
 static void load(rt_scene *scene, const char *path, int width, int height, int spp)
 {
@@ -71,7 +76,7 @@ static double *render_means(const rt_scene *scene, rt_render_stats *st, bool *sp
 typedef struct agreement {
     double image_mean;      /* of the uniform render */
     double difference, se;  /* whole image: mean δ and its standard error */
-    int regions_outside;    /* regions with |mean δ| > TOLERANCE_SE · se */
+    int regions_outside;    /* regions with |mean δ| > REGION_TOLERANCE_SE · se */
     double worst_ratio;     /* max over regions of |mean δ| / se */
 } agreement;
 
@@ -108,7 +113,7 @@ static agreement compare(const double *adaptive, const double *uniform, int widt
                               (ry + 1) * height / REGIONS_Y, &d, &se);
             double ratio = se > 0.0 ? fabs(d) / se : (d == 0.0 ? 0.0 : INFINITY);
             g.worst_ratio = fmax(g.worst_ratio, ratio);
-            g.regions_outside += ratio > TOLERANCE_SE;
+            g.regions_outside += ratio > REGION_TOLERANCE_SE;
         }
     return g;
 }
@@ -173,7 +178,7 @@ static void expect_unbiased(const char *path, int width, int height, int spp,
                     100 * g.difference / g.image_mean, 100 * g.se / g.image_mean, g.worst_ratio);
         cr_expect(agrees(&g),
                   "%s target %.2f: mean δ %g (se %g), %d of 16 regions beyond %g se (worst %.2f)",
-                  path, targets[i], g.difference, g.se, g.regions_outside, TOLERANCE_SE,
+                  path, targets[i], g.difference, g.se, g.regions_outside, REGION_TOLERANCE_SE,
                   g.worst_ratio);
         cr_expect_lt(st.spp_min, spp, "%s target %.2f: adaptive stopped no pixel", path,
                      targets[i]);
