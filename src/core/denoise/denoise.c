@@ -28,8 +28,9 @@
  *     over a 7×7 window; each pixel takes the candidate of least estimated error, and
  *     the choice is box-filtered 3×3 so that the blend has no seams. The
  *     chosen error is options->error.
- *  6. a low-frequency energy correction keeps the regions' means
- *     (phase_energy).
+ *  6. a low-frequency energy correction gives what the filter moved
+ *     back within 16 pixels and keeps the image's sum exactly
+ *     (phase_energy_*).
  * Every step writes per-pixel (or per-centre) results that depend on
  * their inputs only, so the output is identical for any thread count. */
 #include <math.h>
@@ -51,13 +52,14 @@ static const float BANDWIDTHS[] = {0.5f, 1.0f, 2.0f};
 #define CHOICE_RADIUS 1
 #define ERROR_TERMS CANDIDATES
 #define ENERGY_RADIUS 16
-#define ENERGY_RATIO_MIN 0.01
 
 typedef struct denoise_job {
     const rt_denoise_input *in;
     int w, h;
     float *half[2];    /* per pixel RGB: the halves re-centred on the colour */
-    float *energy_rows; /* per pixel: output and colour RGB summed along the row */
+    float *energy;      /* per pixel: max(output, 0) and colour − output, RGB each */
+    float *shares;      /* per pixel: the residual per unit of box output, and per pixel */
+    float *energy_rows; /* per pixel: energy or shares summed along the row */
     float *difference; /* per pixel: (a−b)² per channel, then of the luminance */
     float *var_half;   /* per pixel RGB: smoothed variance of one half */
     float *var_lum;    /* per pixel: smoothed variance of the mean's luminance */
@@ -399,51 +401,109 @@ static void phase_output(void *arg, int y)
 
 /* ------------------------------------------------------------ 6: energy */
 
-/* The output and the colour summed over ENERGY_RADIUS row neighbours. */
-static void phase_energy_rows(void *arg, int y)
+/* The clipped box of ENERGY_RADIUS around v on an axis of n pixels. */
+static void energy_span(int v, int n, int *lo, int *hi)
 {
-    denoise_job *j = arg;
+    *lo = v - ENERGY_RADIUS < 0 ? 0 : v - ENERGY_RADIUS;
+    *hi = v + ENERGY_RADIUS >= n ? n - 1 : v + ENERGY_RADIUS;
+}
+
+/* `in` (6 floats a pixel) summed over the row neighbours of the box. */
+static void energy_box_rows(const denoise_job *j, const float *in, int y, float *out)
+{
     for (int x = 0; x < j->w; x++) {
         double sum[6] = {0};
-        int x0 = x - ENERGY_RADIUS < 0 ? 0 : x - ENERGY_RADIUS;
-        int x1 = x + ENERGY_RADIUS >= j->w ? j->w - 1 : x + ENERGY_RADIUS;
-        for (int qx = x0; qx <= x1; qx++) {
-            size_t q = pixel_index(j, qx, y);
-            for (int c = 0; c < 3; c++) {
-                sum[c] += j->out[3 * q + (size_t)c];
-                sum[3 + c] += j->in->color[3 * q + (size_t)c];
-            }
-        }
+        int x0, x1;
+        energy_span(x, j->w, &x0, &x1);
+        for (int qx = x0; qx <= x1; qx++)
+            for (int c = 0; c < 6; c++)
+                sum[c] += in[6 * pixel_index(j, qx, y) + (size_t)c];
         for (int c = 0; c < 6; c++)
-            j->energy_rows[6 * pixel_index(j, x, y) + (size_t)c] = (float)sum[c];
+            out[6 * pixel_index(j, x, y) + (size_t)c] = (float)sum[c];
     }
 }
 
-/* Each pixel scaled by raw / denoised of the (2·ENERGY_RADIUS+1)² box
- * around it, per channel: what the regression moved between regions (a
- * firefly's energy spread unevenly, a row-normalised filter's columns not
- * summing to one) is put back at low frequency, so that the image and its
- * regions keep the raw mean; the raw box mean's own noise, that of ~10³
- * pixels averaged, adds little. */
-static void phase_energy(void *arg, int y)
+/* `rows` (energy_box_rows' result) summed over the column neighbours. */
+static void energy_box_sum(const denoise_job *j, const float *rows, int x, int y, double *sum)
+{
+    int y0, y1;
+    energy_span(y, j->h, &y0, &y1);
+    for (int c = 0; c < 6; c++)
+        sum[c] = 0.0;
+    for (int qy = y0; qy <= y1; qy++)
+        for (int c = 0; c < 6; c++)
+            sum[c] += rows[6 * pixel_index(j, x, qy) + (size_t)c];
+}
+
+/* The residual r = colour − output of every pixel q goes back to the
+ * pixels p of the (2·ENERGY_RADIUS+1)² box around q, in proportion to
+ * their output: p gets r_q · max(out_p, 0) / D_q with D_q the box's sum of
+ * max(out, 0) (uniformly, r_q / |box|, where D_q is 0). The shares of one
+ * q sum to one, so the image keeps the colour's sum exactly, and what the
+ * filter moved or dropped (a firefly's excess, a filter whose columns do
+ * not sum to one) stays within 16 pixels of where it was. The boxes are
+ * symmetric (q in box(p) ⇔ p in box(q)), so a pixel's gain is a box sum of
+ * its neighbours' r_q / D_q (phase_energy_gain).
+ * Pass 1: per pixel, max(out, 0) and the residual, for the row sums. */
+static void phase_energy_residual(void *arg, int y)
 {
     denoise_job *j = arg;
-    int y0 = y - ENERGY_RADIUS < 0 ? 0 : y - ENERGY_RADIUS;
-    int y1 = y + ENERGY_RADIUS >= j->h ? j->h - 1 : y + ENERGY_RADIUS;
     for (int x = 0; x < j->w; x++) {
-        double sum[6] = {0};
-        for (int qy = y0; qy <= y1; qy++) {
-            const float *e = &j->energy_rows[6 * pixel_index(j, x, qy)];
-            for (int c = 0; c < 6; c++)
-                sum[c] += e[c];
+        size_t p = pixel_index(j, x, y);
+        for (int c = 0; c < 3; c++) {
+            float o = j->out[3 * p + (size_t)c];
+            j->energy[6 * p + (size_t)c] = o > 0.0f ? o : 0.0f;
+            j->energy[6 * p + 3 + (size_t)c] = j->in->color[3 * p + (size_t)c] - o;
         }
+    }
+}
+
+static void phase_energy_rows(void *arg, int y)
+{
+    denoise_job *j = arg;
+    energy_box_rows(j, j->energy, y, j->energy_rows);
+}
+
+/* Pass 2: per pixel q, its residual's shares: r_q / D_q (per unit of
+ * output) and r_q / |box| (uniform, where D_q is 0). */
+static void phase_energy_shares(void *arg, int y)
+{
+    denoise_job *j = arg;
+    int y0, y1;
+    energy_span(y, j->h, &y0, &y1);
+    for (int x = 0; x < j->w; x++) {
+        double sum[6];
+        energy_box_sum(j, j->energy_rows, x, y, sum);
+        int x0, x1;
+        energy_span(x, j->w, &x0, &x1);
+        double count = (double)((x1 - x0 + 1) * (y1 - y0 + 1));
+        size_t p = pixel_index(j, x, y);
+        for (int c = 0; c < 3; c++) {
+            double r = j->energy[6 * p + 3 + (size_t)c];
+            bool lit = sum[c] > 1e-12;
+            j->shares[6 * p + (size_t)c] = lit ? (float)(r / sum[c]) : 0.0f;
+            j->shares[6 * p + 3 + (size_t)c] = lit ? 0.0f : (float)(r / count);
+        }
+    }
+}
+
+static void phase_energy_share_rows(void *arg, int y)
+{
+    denoise_job *j = arg;
+    energy_box_rows(j, j->shares, y, j->energy_rows);
+}
+
+/* Pass 3: every pixel gathers its shares of the residuals around it. */
+static void phase_energy_gain(void *arg, int y)
+{
+    denoise_job *j = arg;
+    for (int x = 0; x < j->w; x++) {
+        double sum[6];
+        energy_box_sum(j, j->energy_rows, x, y, sum);
         float *o = &j->out[3 * pixel_index(j, x, y)];
         for (int c = 0; c < 3; c++) {
-            double den = sum[c], raw = sum[3 + c];
-            /* Only where both are clearly positive: a black or signed region
-             * is left as the regression made it. */
-            if (den > 1e-12 && raw > 1e-12)
-                o[c] = (float)(o[c] * fmin(fmax(raw / den, ENERGY_RATIO_MIN), 1.0 / ENERGY_RATIO_MIN));
+            double positive = o[c] > 0.0f ? o[c] : 0.0f;
+            o[c] = (float)(o[c] + positive * sum[c] + sum[3 + c]);
         }
     }
 }
@@ -513,6 +573,8 @@ static void job_free(denoise_job *j)
 {
     free(j->half[0]);
     free(j->half[1]);
+    free(j->energy);
+    free(j->shares);
     free(j->energy_rows);
     free(j->difference);
     free(j->var_half);
@@ -542,6 +604,8 @@ static bool job_alloc(denoise_job *j)
     size_t centres = (size_t)j->ncx * (size_t)j->ncy;
     j->half[0] = float_array(3 * n);
     j->half[1] = float_array(3 * n);
+    j->energy = float_array(6 * n);
+    j->shares = float_array(6 * n);
     j->energy_rows = float_array(6 * n);
     j->difference = float_array(4 * n);
     j->var_half = float_array(3 * n);
@@ -555,7 +619,7 @@ static bool job_alloc(denoise_job *j)
     j->error_rows = float_array(n * ERROR_TERMS);
     j->error = float_array(n * CANDIDATES);
     j->choice = malloc(n);
-    return j->half[0] && j->half[1] && j->energy_rows && j->difference && j->var_half && j->var_lum && j->features && j->distance[0] &&
+    return j->half[0] && j->half[1] && j->energy && j->shares && j->energy_rows && j->difference && j->var_half && j->var_lum && j->features && j->distance[0] &&
            j->distance[1] && j->beta && j->filtered && j->error_raw && j->error_rows && j->error && j->choice;
 }
 
@@ -580,7 +644,9 @@ rt_status rt_denoise(const rt_denoise_input *input, const rt_denoise_options *op
     } phases[] = {{phase_difference, j.h}, {phase_prepare, j.h}, {phase_distance, j.ncy},
                   {phase_fit, j.ncy},      {phase_gather, j.h},  {phase_error, j.h},
                   {phase_error_rows, j.h}, {phase_select, j.h},     {phase_output, j.h},
-                  {phase_energy_rows, j.h}, {phase_energy, j.h}};
+                  {phase_energy_residual, j.h}, {phase_energy_rows, j.h},
+                  {phase_energy_shares, j.h}, {phase_energy_share_rows, j.h},
+                  {phase_energy_gain, j.h}};
     status = RT_OK;
     for (size_t i = 0; i < sizeof phases / sizeof phases[0]; i++)
         if (!denoise_parallel(o->threads, phases[i].items, phases[i].fn, &j, o->cancelled,
