@@ -364,3 +364,43 @@ Test(denoise, one_sample_render_is_kept)
     rt_renderer_free(r);
     rt_scene_free(&scene);
 }
+
+/* An isolated firefly: one pixel of the even half 20× too bright (a rare
+ * path seen by one half). The denoised image keeps the colour's sum (the
+ * firefly's excess included) to float rounding, the firefly is not kept,
+ * and its energy is not left as a blotch on its neighbours: it goes back
+ * spread over the 33×33 box around it (about +1 % a pixel here; without the outlier cut its 9×9 neighbourhood read +13 %, its brightest pixel +22 %). */
+Test(denoise, firefly_energy_kept_without_blotch)
+{
+    const int w = 96, h = 72, fx = 60, fy = 36;
+    synthetic s = make_synthetic(w, h, 37, 0.1, 30);
+    size_t f = (size_t)fy * w + fx;
+    for (int c = 0; c < 3; c++) {
+        float excess = 20.0f * s.truth[3 * f + c];
+        s.half[0][3 * f + c] += excess;
+        s.color[3 * f + c] += 0.5f * excess;
+    }
+    float *out = denoise(&s, 2, NULL);
+    double sum_raw = 0.0, sum_den = 0.0;
+    for (size_t i = 0; i < 3 * (size_t)w * h; i++) {
+        sum_raw += s.color[i];
+        sum_den += out[i];
+    }
+    cr_log_info("firefly: image sum raw %.7g, denoised %.7g", sum_raw, sum_den);
+    cr_assert(fabs(sum_den / sum_raw - 1.0) < 1e-5, "sum raw %.7g, denoised %.7g", sum_raw, sum_den);
+    double worst = 0.0, mean = 0.0;
+    for (int y = fy - 4; y <= fy + 4; y++)
+        for (int x = fx - 4; x <= fx + 4; x++) {
+            size_t p = (size_t)y * w + x;
+            for (int c = 0; c < 3; c++) {
+                double r = out[3 * p + c] / s.truth[3 * p + c];
+                worst = fmax(worst, r);
+                mean += r / (81.0 * 3.0);
+            }
+        }
+    cr_log_info("firefly: 9×9 around it, denoised/truth mean %.4f, largest %.4f", mean, worst);
+    cr_assert(worst < 1.1, "a pixel within 4 of the firefly is %.3f× the truth", worst);
+    cr_assert(fabs(mean - 1.0) < 0.03, "the 9×9 around the firefly is %.4f× the truth", mean);
+    free(out);
+    synthetic_free(&s);
+}

@@ -2,6 +2,9 @@
  * NFOR class (Bitterli et al. 2016, "Nonlinearly weighted first-order
  * regression for denoising Monte Carlo renderings"), sized to run in
  * O(pixels × window):
+ *  0. outliers (a firefly in one half) are cut down to a robust local
+ *     level before anything else sees them; their excess comes back in
+ *     step 6 (phase_outlier);
  *  1. the two half buffers a, b (even and odd samples) give each pixel's
  *     variance without bias: Var(half) ≈ (a−b)²/2, Var(mean) ≈ (a−b)²/4,
  *     box-filtered 3×3 (Rousselle et al. 2012, Sec. 4: a smoothed variance
@@ -52,11 +55,17 @@ static const float BANDWIDTHS[] = {0.5f, 1.0f, 2.0f};
 #define CHOICE_RADIUS 1
 #define ERROR_TERMS CANDIDATES
 #define ENERGY_RADIUS 16
+#define OUTLIER_RADIUS 2
+/* 4 σ: smallpt 128×96 at 16 spp 5.7× → 8.3× less relMSE than raw (3 σ: 8.5×, 6 σ: 7.6×). */
+#define OUTLIER_SIGMAS 4.0f
 
 typedef struct denoise_job {
     const rt_denoise_input *in;
     int w, h;
-    float *half[2];    /* per pixel RGB: the halves re-centred on the colour */
+    float *raw_half[2]; /* per pixel RGB: the halves re-centred on the colour */
+    float *lum;         /* per pixel: the raw halves' luminances and (a−b)²/2 of it */
+    float *half[2];     /* per pixel RGB: the halves without their outliers */
+    float *base;        /* per pixel RGB: their mean, the colour the filter sees */
     float *energy;      /* per pixel: max(output, 0) and colour − output, RGB each */
     float *shares;      /* per pixel: the residual per unit of box output, and per pixel */
     float *energy_rows; /* per pixel: energy or shares summed along the row */
@@ -100,15 +109,100 @@ static void phase_difference(void *arg, int y)
          * difference (the noise estimate) and average to the colour exactly,
          * so that the output follows the image even where the halves' counts
          * differ or were not kept (a one-sample deterministic render). */
+        float *r0 = &j->raw_half[0][3 * p], *r1 = &j->raw_half[1][3 * p];
         for (int ch = 0; ch < 3; ch++) {
-            j->half[0][3 * p + (size_t)ch] = col[ch] + 0.5f * d[ch];
-            j->half[1][3 * p + (size_t)ch] = col[ch] - 0.5f * d[ch];
+            r0[ch] = col[ch] + 0.5f * d[ch];
+            r1[ch] = col[ch] - 0.5f * d[ch];
         }
-        float *out = &j->difference[4 * p];
-        for (int c = 0; c < 3; c++)
-            out[c] = d[c] * d[c];
-        float l = luminance(d);
-        out[3] = l * l;
+        float dl = luminance(d);
+        float *l = &j->lum[3 * p];
+        l[0] = luminance(r0);
+        l[1] = luminance(r1);
+        l[2] = 0.5f * dl * dl; /* one sample of Var(half luminance) */
+    }
+}
+
+/* The median of v[0..n) (n odd), reordering v. */
+static float median(float *v, int n)
+{
+    int lo = 0, hi = n - 1, k = n / 2;
+    while (lo < hi) {
+        float pivot = v[(lo + hi) / 2];
+        int i = lo, e = hi;
+        while (i <= e) {
+            while (v[i] < pivot)
+                i++;
+            while (v[e] > pivot)
+                e--;
+            if (i <= e) {
+                float t = v[i];
+                v[i++] = v[e];
+                v[e--] = t;
+            }
+        }
+        if (k <= e)
+            hi = e;
+        else if (k >= i)
+            lo = i;
+        else
+            break;
+    }
+    return v[k];
+}
+
+/* Outliers (fireflies): a half's pixel whose luminance exceeds both the
+ * median of its half over the OUTLIER_RADIUS box and the other half's value
+ * at the pixel by more than OUTLIER_SIGMAS robust standard deviations of a
+ * half (σ² from the box's median of (a−b)²/2, ÷ 0.455, the median of χ²₁)
+ * is scaled down to that level before filtering. A firefly seen by one half
+ * only would otherwise survive the filter (the other half's weights keep it
+ * as an own-pixel value) or, through its (a−b)² in the smoothed variance,
+ * make its neighbours' NL-means distances small and spread it into a
+ * blotch. Its excess is not lost: it is part of the residual colour −
+ * output that the energy phase returns within 16 pixels. A rare event's
+ * excess in a pixel falls as 1/N and σ as 1/√N, so fewer pixels are cut
+ * as samples grow: the result stays consistent. A noise-free pixel (a = b)
+ * is never cut. The kept halves give the variance (difference) and the
+ * colour the filter sees (base). */
+static void phase_outlier(void *arg, int y)
+{
+    denoise_job *j = arg;
+    enum { SIDE = 2 * OUTLIER_RADIUS + 1 };
+    int y0 = y - OUTLIER_RADIUS < 0 ? 0 : y - OUTLIER_RADIUS;
+    int y1 = y + OUTLIER_RADIUS >= j->h ? j->h - 1 : y + OUTLIER_RADIUS;
+    for (int x = 0; x < j->w; x++) {
+        int x0 = x - OUTLIER_RADIUS < 0 ? 0 : x - OUTLIER_RADIUS;
+        int x1 = x + OUTLIER_RADIUS >= j->w ? j->w - 1 : x + OUTLIER_RADIUS;
+        float box[3][SIDE * SIDE];
+        int n = 0;
+        for (int qy = y0; qy <= y1; qy++)
+            for (int qx = x0; qx <= x1; qx++, n++) {
+                const float *l = &j->lum[3 * pixel_index(j, qx, qy)];
+                for (int k = 0; k < 3; k++)
+                    box[k][n] = l[k];
+            }
+        if (!(n & 1))
+            n--; /* a clipped box of even count: drop its last pixel */
+        float sigma = OUTLIER_SIGMAS * sqrtf(median(box[2], n) / 0.455f);
+        size_t p = pixel_index(j, x, y);
+        const float *l = &j->lum[3 * p];
+        float *kept[2] = {&j->half[0][3 * p], &j->half[1][3 * p]};
+        for (int h = 0; h < 2; h++) {
+            const float *raw = &j->raw_half[h][3 * p];
+            float level = median(box[h], n), other = l[1 - h];
+            float limit = (level > other ? level : other) + sigma;
+            float scale = l[h] > limit && l[h] > 0.0f ? limit / l[h] : 1.0f;
+            for (int c = 0; c < 3; c++)
+                kept[h][c] = raw[c] * scale;
+        }
+        float d[3];
+        for (int c = 0; c < 3; c++) {
+            d[c] = kept[0][c] - kept[1][c];
+            j->base[3 * p + (size_t)c] = 0.5f * (kept[0][c] + kept[1][c]);
+            j->difference[4 * p + (size_t)c] = d[c] * d[c];
+        }
+        float dl = luminance(d);
+        j->difference[4 * p + 3] = dl * dl;
     }
 }
 
@@ -292,7 +386,7 @@ static void phase_gather(void *arg, int y)
 static void candidate_color(const denoise_job *j, size_t p, int k, float *rgb)
 {
     if (k == RAW_CANDIDATE) {
-        memcpy(rgb, &j->in->color[3 * p], 3 * sizeof(float));
+        memcpy(rgb, &j->base[3 * p], 3 * sizeof(float));
         return;
     }
     const float *a = &j->filtered[(p * FILTERS + (size_t)k) * 3];
@@ -571,8 +665,12 @@ static int *centre_axis(int size, int *count)
 
 static void job_free(denoise_job *j)
 {
+    free(j->raw_half[0]);
+    free(j->raw_half[1]);
+    free(j->lum);
     free(j->half[0]);
     free(j->half[1]);
+    free(j->base);
     free(j->energy);
     free(j->shares);
     free(j->energy_rows);
@@ -602,8 +700,12 @@ static bool job_alloc(denoise_job *j)
     if (!j->cx || !j->cy)
         return false;
     size_t centres = (size_t)j->ncx * (size_t)j->ncy;
+    j->raw_half[0] = float_array(3 * n);
+    j->raw_half[1] = float_array(3 * n);
+    j->lum = float_array(3 * n);
     j->half[0] = float_array(3 * n);
     j->half[1] = float_array(3 * n);
+    j->base = float_array(3 * n);
     j->energy = float_array(6 * n);
     j->shares = float_array(6 * n);
     j->energy_rows = float_array(6 * n);
@@ -619,7 +721,7 @@ static bool job_alloc(denoise_job *j)
     j->error_rows = float_array(n * ERROR_TERMS);
     j->error = float_array(n * CANDIDATES);
     j->choice = malloc(n);
-    return j->half[0] && j->half[1] && j->energy && j->shares && j->energy_rows && j->difference && j->var_half && j->var_lum && j->features && j->distance[0] &&
+    return j->raw_half[0] && j->raw_half[1] && j->lum && j->base && j->half[0] && j->half[1] && j->energy && j->shares && j->energy_rows && j->difference && j->var_half && j->var_lum && j->features && j->distance[0] &&
            j->distance[1] && j->beta && j->filtered && j->error_raw && j->error_rows && j->error && j->choice;
 }
 
@@ -641,7 +743,7 @@ rt_status rt_denoise(const rt_denoise_input *input, const rt_denoise_options *op
     struct {
         denoise_item_fn fn;
         int items;
-    } phases[] = {{phase_difference, j.h}, {phase_prepare, j.h}, {phase_distance, j.ncy},
+    } phases[] = {{phase_difference, j.h}, {phase_outlier, j.h}, {phase_prepare, j.h}, {phase_distance, j.ncy},
                   {phase_fit, j.ncy},      {phase_gather, j.h},  {phase_error, j.h},
                   {phase_error_rows, j.h}, {phase_select, j.h},     {phase_output, j.h},
                   {phase_energy_residual, j.h}, {phase_energy_rows, j.h},
