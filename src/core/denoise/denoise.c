@@ -28,7 +28,7 @@
  *     1 and 2 and the raw image; a candidate's squared error is estimated
  *     per pixel from each filtered half against the other raw half, which
  *     its values never saw (phase_error), on the luminance, box-filtered
- *     over a 7×7 window; each pixel takes the candidate of least estimated error, and
+ *     over a 5×5 window; each pixel takes the candidate of least estimated error, and
  *     the choice is box-filtered 3×3 so that the blend has no seams. The
  *     chosen error is options->error.
  *  6. a low-frequency energy correction gives what the filter moved
@@ -51,7 +51,9 @@ static const float BANDWIDTHS[] = {0.5f, 1.0f, 2.0f};
 #define FILTERS (2 * BANDWIDTH_COUNT)
 #define CANDIDATES (BANDWIDTH_COUNT + 1)
 #define RAW_CANDIDATE BANDWIDTH_COUNT
-#define ERROR_RADIUS 3
+/* 5×5 (was 7×7): with the outliers cut the error estimate needs less smoothing; at 16 spp
+ * raw/denoised smallpt 8.26× → 8.30×, cornell 11.5× → 11.8×, bunny 3.64× → 4.41×. */
+#define ERROR_RADIUS 2
 #define CHOICE_RADIUS 1
 #define ERROR_TERMS CANDIDATES
 #define ENERGY_RADIUS 16
