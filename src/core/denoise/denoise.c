@@ -23,6 +23,9 @@
  *     features − centre's, screen offset); every pixel averages the
  *     predictions of the centres whose window holds it, each with the
  *     weight it had in that fit (collaborative regression, NFOR Sec. 4.3);
+ *  4b. a second pass (Rousselle et al. 2013; NFOR Sec. 5.2): the halves
+ *     are fitted again with NL-means weights from the other half's
+ *     first-pass result (phase_guide), one more candidate for step 5;
  *  5. bandwidth selection (NFOR Sec. 5.3, Rousselle et al. 2013 Sec. 5):
  *     candidates are the filtered images at NL-means bandwidths k = 0.5,
  *     1 and 2 and the raw image; a candidate's squared error is estimated
@@ -49,8 +52,21 @@ static const float BANDWIDTHS[] = {0.5f, 1.0f, 2.0f};
 #define BANDWIDTH_COUNT (int)(sizeof BANDWIDTHS / sizeof BANDWIDTHS[0])
 /* Filters: half × bandwidth. Candidates: the bandwidths' results, then raw. */
 #define FILTERS (2 * BANDWIDTH_COUNT)
-#define CANDIDATES (BANDWIDTH_COUNT + 1)
-#define RAW_CANDIDATE BANDWIDTH_COUNT
+/* The second pass (Rousselle et al. 2013, Sec. 4.3; NFOR Sec. 5.2): each
+ * half is fitted again, at bandwidth PASS2_K, with NL-means weights from
+ * the other half's first-pass result at k = BANDWIDTHS[GUIDE_BANDWIDTH]
+ * (far less noisy than its raw colour, so the weights follow the image,
+ * not the noise). Its two halves follow the first pass's in `filtered`.
+ * At 16 spp raw/denoised smallpt 8.30× → 8.58×, cornell 11.8× → 12.1×,
+ * bunny 4.41× → 5.22× (seed 1; PASS2_K 1: 8.62×, 11.8×, 4.77×; 4: 8.93×, 12.0×,
+ * 5.46× but bunny at 256 spp 2.28× against 2.34×). */
+#define GUIDE_BANDWIDTH 1
+#define PASS2_K 2.0f
+#define SECOND_PASS FILTERS
+#define ALL_FILTERS (FILTERS + 2)
+#define CANDIDATES (BANDWIDTH_COUNT + 2)
+#define PASS2_CANDIDATE BANDWIDTH_COUNT
+#define RAW_CANDIDATE (BANDWIDTH_COUNT + 1)
 /* 5×5 (was 7×7): with the outliers cut the error estimate needs less smoothing; at 16 spp
  * raw/denoised smallpt 8.26× → 8.30×, cornell 11.5× → 11.8×, bunny 3.64× → 4.41×. */
 #define ERROR_RADIUS 2
@@ -79,7 +95,12 @@ typedef struct denoise_job {
     int *cx, *cy;
     float *distance[2]; /* per centre: DENOISE_WINDOW NL-means distances on half h */
     float *beta;        /* per centre: FILTERS × DENOISE_BETA */
-    float *filtered;    /* per pixel: FILTERS × RGB */
+    int pass;           /* 0, then 1 for the second pass's distances, fits, gather */
+    float *guide[2];    /* per pixel RGB: half h's first-pass result, the second pass's guide */
+    float *guide_var;   /* per pixel RGB: its variance, (a−b)²/2 box-filtered 3×3 */
+    float *distance2[2]; /* per centre: the second pass's distances on guide h */
+    float *beta2;       /* per centre: 2 × DENOISE_BETA */
+    float *filtered;    /* per pixel: ALL_FILTERS × RGB */
     float *error_raw;   /* per pixel: ERROR_TERMS, one per candidate */
     float *error_rows;  /* per pixel: ERROR_TERMS summed along the row */
     float *error;       /* per pixel: CANDIDATES, box-filtered */
@@ -274,11 +295,12 @@ static void phase_distance(void *arg, int row)
 {
     denoise_job *j = arg;
     for (int h = 0; h < 2; h++) {
-        denoise_plane plane = {j->w, j->h, j->half[h], j->var_half};
+        denoise_plane plane = j->pass ? (denoise_plane){j->w, j->h, j->guide[h], j->guide_var}
+                                      : (denoise_plane){j->w, j->h, j->half[h], j->var_half};
+        float *out = j->pass ? j->distance2[h] : j->distance[h];
         for (int col = 0; col < j->ncx; col++) {
             size_t c = (size_t)row * (size_t)j->ncx + (size_t)col;
-            denoise_nlmeans_window(&plane, j->cx[col], j->cy[row],
-                                   &j->distance[h][c * DENOISE_WINDOW]);
+            denoise_nlmeans_window(&plane, j->cx[col], j->cy[row], &out[c * DENOISE_WINDOW]);
         }
     }
 }
@@ -290,19 +312,21 @@ static void phase_fit(void *arg, int row)
     const float *color[FILTERS];
     for (int col = 0; col < j->ncx; col++) {
         size_t c = (size_t)row * (size_t)j->ncx + (size_t)col;
+        int bands = j->pass ? 1 : BANDWIDTH_COUNT;
         for (int h = 0; h < 2; h++) {
             /* Cross-filtering: half h's weights come from the other half. */
-            const float *d = &j->distance[1 - h][c * DENOISE_WINDOW];
-            for (int k = 0; k < BANDWIDTH_COUNT; k++) {
-                int f = h * BANDWIDTH_COUNT + k;
-                float inv_k2 = 1.0f / (BANDWIDTHS[k] * BANDWIDTHS[k]);
+            const float *d = &(j->pass ? j->distance2 : j->distance)[1 - h][c * DENOISE_WINDOW];
+            for (int k = 0; k < bands; k++) {
+                int f = h * bands + k;
+                float inv_k2 = j->pass ? 1.0f / (PASS2_K * PASS2_K) : 1.0f / (BANDWIDTHS[k] * BANDWIDTHS[k]);
                 color[f] = j->half[h];
                 for (int i = 0; i < DENOISE_WINDOW; i++)
                     weight[f][i] = expf(-(d[i] > 0.0f ? d[i] : 0.0f) * inv_k2); /* exp(−∞) = 0 outside */
             }
         }
-        denoise_fit(j->features, j->w, j->h, j->cx[col], j->cy[row], FILTERS, color,
-                    (const float(*)[DENOISE_WINDOW])weight, &j->beta[c * FILTERS * DENOISE_BETA]);
+        denoise_fit(j->features, j->w, j->h, j->cx[col], j->cy[row], 2 * bands, color,
+                    (const float(*)[DENOISE_WINDOW])weight,
+                    j->pass ? &j->beta2[c * 2 * DENOISE_BETA] : &j->beta[c * FILTERS * DENOISE_BETA]);
     }
 }
 
@@ -339,6 +363,10 @@ static void phase_gather(void *arg, int y)
     denoise_job *j = arg;
     int r0, r1;
     centres_holding(j->cy, j->ncy, y, &r0, &r1);
+    const int bands = j->pass ? 1 : BANDWIDTH_COUNT, fits = 2 * bands;
+    const int first = j->pass ? SECOND_PASS : 0;
+    float *const *distance = j->pass ? j->distance2 : j->distance;
+    const float *betas = j->pass ? j->beta2 : j->beta;
     for (int x = 0; x < j->w; x++) {
         int c0, c1;
         centres_holding(j->cx, j->ncx, x, &c0, &c1);
@@ -351,14 +379,15 @@ static void phase_gather(void *arg, int y)
                 float xrow[DENOISE_DIM];
                 denoise_design_row(j->features, j->w, x, y, j->cx[col], j->cy[row], xrow);
                 for (int h = 0; h < 2; h++) {
-                    float d = j->distance[1 - h][c * DENOISE_WINDOW + (size_t)idx];
-                    float w1 = expf(-(d > 0.0f ? d : 0.0f)); /* the weight at k = 1 */
-                    for (int k = 0; k < BANDWIDTH_COUNT; k++) {
-                        int f = h * BANDWIDTH_COUNT + k;
-                        float w = bandwidth_weight(w1, k);
+                    float d = distance[1 - h][c * DENOISE_WINDOW + (size_t)idx];
+                    /* The weight at k = 1 (first pass) or at PASS2_K (second). */
+                    float w1 = expf(-(d > 0.0f ? d : 0.0f) * (j->pass ? 1.0f / (PASS2_K * PASS2_K) : 1.0f));
+                    for (int k = 0; k < bands; k++) {
+                        int f = h * bands + k;
+                        float w = j->pass ? w1 : bandwidth_weight(w1, k);
                         if (!(w > 0.0f))
                             continue;
-                        const float *beta = &j->beta[(c * FILTERS + (size_t)f) * DENOISE_BETA];
+                        const float *beta = &betas[(c * (size_t)fits + (size_t)f) * DENOISE_BETA];
                         float pred[3] = {0.0f, 0.0f, 0.0f};
                         for (int i = 0; i < DENOISE_DIM; i++)
                             for (int ch = 0; ch < 3; ch++)
@@ -371,19 +400,68 @@ static void phase_gather(void *arg, int y)
             }
         }
         size_t p = pixel_index(j, x, y);
-        for (int f = 0; f < FILTERS; f++)
+        for (int f = 0; f < fits; f++)
             for (int ch = 0; ch < 3; ch++)
                 /* wsum > 0: the nearest centre's window holds p, and a half's
                  * own patch distance to itself is ≤ 0 (weight 1) only at the
                  * centre; elsewhere a weight can underflow, so fall back to the
                  * half's own value. */
-                j->filtered[(p * FILTERS + (size_t)f) * 3 + (size_t)ch] =
+                j->filtered[(p * ALL_FILTERS + (size_t)(first + f)) * 3 + (size_t)ch] =
                     wsum[f] > 0.0 ? (float)(sum[f][ch] / wsum[f])
-                                  : j->half[f / BANDWIDTH_COUNT][3 * p + (size_t)ch];
+                                  : j->half[f / bands][3 * p + (size_t)ch];
+    }
+}
+
+/* The guides of the second pass: each half's first-pass result at
+ * k = GUIDE_BANDWIDTH, and from here on the distances, fits and gather
+ * are the second pass's (a one-item phase: j->pass is read by later
+ * phases only). */
+static void phase_guide(void *arg, int item)
+{
+    denoise_job *j = arg;
+    (void)item;
+    size_t n = (size_t)j->w * (size_t)j->h;
+    for (size_t p = 0; p < n; p++)
+        for (int h = 0; h < 2; h++)
+            memcpy(&j->guide[h][3 * p],
+                   &j->filtered[(p * ALL_FILTERS + (size_t)(h * BANDWIDTH_COUNT + GUIDE_BANDWIDTH)) * 3],
+                   3 * sizeof(float));
+    j->pass = 1;
+}
+
+/* The guides' variance per channel: (a−b)²/2 box-filtered 3×3, as for the
+ * raw halves (the two guides' noise is nearly independent: each saw the
+ * other half only through its weights). */
+static void phase_guide_variance(void *arg, int y)
+{
+    denoise_job *j = arg;
+    for (int x = 0; x < j->w; x++) {
+        double sum[3] = {0};
+        int n = 0;
+        for (int qy = y - 1; qy <= y + 1; qy++)
+            for (int qx = x - 1; qx <= x + 1; qx++) {
+                if (qx < 0 || qy < 0 || qx >= j->w || qy >= j->h)
+                    continue;
+                size_t q = pixel_index(j, qx, qy);
+                for (int c = 0; c < 3; c++) {
+                    double d = j->guide[0][3 * q + (size_t)c] - j->guide[1][3 * q + (size_t)c];
+                    sum[c] += 0.5 * d * d;
+                }
+                n++;
+            }
+        for (int c = 0; c < 3; c++)
+            j->guide_var[3 * pixel_index(j, x, y) + (size_t)c] = (float)(sum[c] / n);
     }
 }
 
 /* ------------------------------------------------------------ 5: selection */
+
+/* The filtered halves of candidate k (not the raw one) in `filtered`. */
+static const float *candidate_half(const denoise_job *j, size_t p, int k, int h)
+{
+    int f = k == PASS2_CANDIDATE ? SECOND_PASS + h : h * BANDWIDTH_COUNT + k;
+    return &j->filtered[(p * ALL_FILTERS + (size_t)f) * 3];
+}
 
 static void candidate_color(const denoise_job *j, size_t p, int k, float *rgb)
 {
@@ -391,8 +469,7 @@ static void candidate_color(const denoise_job *j, size_t p, int k, float *rgb)
         memcpy(rgb, &j->base[3 * p], 3 * sizeof(float));
         return;
     }
-    const float *a = &j->filtered[(p * FILTERS + (size_t)k) * 3];
-    const float *b = &j->filtered[(p * FILTERS + (size_t)(BANDWIDTH_COUNT + k)) * 3];
+    const float *a = candidate_half(j, p, k, 0), *b = candidate_half(j, p, k, 1);
     for (int c = 0; c < 3; c++)
         rgb[c] = 0.5f * (a[c] + b[c]);
 }
@@ -405,9 +482,9 @@ static void phase_error(void *arg, int y)
         float v = j->var_lum[p];
         float *e = &j->error_raw[p * ERROR_TERMS];
         float la = luminance(&j->half[0][3 * p]), lb = luminance(&j->half[1][3 * p]);
-        for (int k = 0; k < BANDWIDTH_COUNT; k++) {
-            float fa = luminance(&j->filtered[(p * FILTERS + (size_t)k) * 3]);
-            float fb = luminance(&j->filtered[(p * FILTERS + (size_t)(BANDWIDTH_COUNT + k)) * 3]);
+        for (int k = 0; k < RAW_CANDIDATE; k++) {
+            float fa = luminance(candidate_half(j, p, k, 0));
+            float fb = luminance(candidate_half(j, p, k, 1));
             /* Each filtered half against the other raw half, which its values
              * never saw: E[(F_a − b)²] = MSE(F_a) + Var(b) (b enters F_a only
              * through its weights), Var(b) = 2 Var(c). The mean of the two
@@ -686,6 +763,12 @@ static void job_free(denoise_job *j)
     free(j->distance[1]);
     free(j->beta);
     free(j->filtered);
+    free(j->guide[0]);
+    free(j->guide[1]);
+    free(j->guide_var);
+    free(j->distance2[0]);
+    free(j->distance2[1]);
+    free(j->beta2);
     free(j->error_raw);
     free(j->error_rows);
     free(j->error);
@@ -718,13 +801,19 @@ static bool job_alloc(denoise_job *j)
     j->distance[0] = float_array(centres * DENOISE_WINDOW);
     j->distance[1] = float_array(centres * DENOISE_WINDOW);
     j->beta = float_array(centres * FILTERS * DENOISE_BETA);
-    j->filtered = float_array(n * FILTERS * 3);
+    j->filtered = float_array(n * ALL_FILTERS * 3);
+    j->guide[0] = float_array(3 * n);
+    j->guide[1] = float_array(3 * n);
+    j->guide_var = float_array(3 * n);
+    j->distance2[0] = float_array(centres * DENOISE_WINDOW);
+    j->distance2[1] = float_array(centres * DENOISE_WINDOW);
+    j->beta2 = float_array(centres * 2 * DENOISE_BETA);
     j->error_raw = float_array(n * ERROR_TERMS);
     j->error_rows = float_array(n * ERROR_TERMS);
     j->error = float_array(n * CANDIDATES);
     j->choice = malloc(n);
     return j->raw_half[0] && j->raw_half[1] && j->lum && j->base && j->half[0] && j->half[1] && j->energy && j->shares && j->energy_rows && j->difference && j->var_half && j->var_lum && j->features && j->distance[0] &&
-           j->distance[1] && j->beta && j->filtered && j->error_raw && j->error_rows && j->error && j->choice;
+           j->distance[1] && j->beta && j->filtered && j->guide[0] && j->guide[1] && j->guide_var && j->distance2[0] && j->distance2[1] && j->beta2 && j->error_raw && j->error_rows && j->error && j->choice;
 }
 
 rt_status rt_denoise(const rt_denoise_input *input, const rt_denoise_options *options,
@@ -746,6 +835,8 @@ rt_status rt_denoise(const rt_denoise_input *input, const rt_denoise_options *op
         denoise_item_fn fn;
         int items;
     } phases[] = {{phase_difference, j.h}, {phase_outlier, j.h}, {phase_prepare, j.h}, {phase_distance, j.ncy},
+                  {phase_fit, j.ncy},      {phase_gather, j.h},
+                  {phase_guide, 1},        {phase_guide_variance, j.h}, {phase_distance, j.ncy},
                   {phase_fit, j.ncy},      {phase_gather, j.h},  {phase_error, j.h},
                   {phase_error_rows, j.h}, {phase_select, j.h},     {phase_output, j.h},
                   {phase_energy_residual, j.h}, {phase_energy_rows, j.h},
