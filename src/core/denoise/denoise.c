@@ -212,8 +212,11 @@ static void phase_outlier(void *arg, int y)
         float *kept[2] = {&j->half[0][3 * p], &j->half[1][3 * p]};
         for (int h = 0; h < 2; h++) {
             const float *raw = &j->raw_half[h][3 * p];
-            float level = median(box[h], n), other = l[1 - h];
-            float limit = (level > other ? level : other) + sigma;
+            float other = l[1 - h], limit = other + sigma;
+            if (l[h] > limit) { /* only then can the median matter */
+                float level = median(box[h], n) + sigma;
+                limit = level > limit ? level : limit;
+            }
             float scale = l[h] > limit && l[h] > 0.0f ? limit / l[h] : 1.0f;
             for (int c = 0; c < 3; c++)
                 kept[h][c] = raw[c] * scale;
