@@ -74,8 +74,13 @@ static const float BANDWIDTHS[] = {0.5f, 1.0f, 2.0f};
 #define ERROR_TERMS CANDIDATES
 #define ENERGY_RADIUS 16
 #define OUTLIER_RADIUS 2
-/* 4 σ: smallpt 128×96 at 16 spp 5.7× → 8.3× less relMSE than raw (3 σ: 8.5×, 6 σ: 7.6×). */
-#define OUTLIER_SIGMAS 4.0f
+/* 6 σ. Without the cut → 4 σ: smallpt 128×96 at 16 spp 5.7× → 8.3× less relMSE than raw
+ * (3 σ: 8.5×, 6 σ: 7.6×). With the second pass, on smallpt 256×192 the cut costs at high
+ * counts, where fireflies are most pixels' noise rather than outliers: relMSE at 16/64/128
+ * spp 4 σ 8.53e-3/3.73e-3/1.91e-3, 6 σ 8.64e-3/3.22e-3/1.86e-3, 8 σ 8.66e-3/3.07e-3/1.80e-3,
+ * no cut 9.57e-3/3.25e-3; 6 σ on the 128×96 scenes at 4–256 spp: smallpt, cornell and
+ * materials within −4 % … +4 % of 4 σ, bunny 2–7 % worse. */
+#define OUTLIER_SIGMAS 6.0f
 
 typedef struct denoise_job {
     const rt_denoise_input *in;
