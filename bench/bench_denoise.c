@@ -1,7 +1,8 @@
 /* bench_denoise.c — the speed of rt_denoise: a synthetic 512×512 image
  * (noisy halves, albedo with edges, normals, depth) denoised on 1 and on 2
- * threads; best and median wall time of --reps runs, and milliseconds per
- * megapixel.
+ * threads; best and median wall time of --reps runs, milliseconds per
+ * megapixel, and the median CPU time of a run (all threads: on a loaded
+ * host the wall time says little).
  *   bench_denoise [--size N] [--reps R] [--threads a,b,...] */
 #include <math.h>
 #include <stdint.h>
@@ -12,12 +13,14 @@
 
 #include "core/rt.h"
 
-static double now_seconds(void)
+static double clock_seconds(clockid_t clock)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(clock, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
+
+static double now_seconds(void) { return clock_seconds(CLOCK_MONOTONIC); }
 
 static float noise(uint64_t z)
 {
@@ -77,24 +80,27 @@ int main(int argc, char **argv)
         }
     rt_denoise_input in = {size, size, color, {half0, half1}, albedo, normal, depth};
     printf("rt_denoise, %d×%d synthetic image, wall time over %d runs\n", size, size, reps);
-    printf("%8s %10s %10s %14s\n", "threads", "best ms", "median ms", "ms/megapixel");
+    printf("%8s %10s %10s %14s %14s\n", "threads", "best ms", "median ms", "ms/megapixel",
+           "median CPU ms");
     for (const char *t = thread_list; *t;) {
         int threads = atoi(t);
-        double *times = malloc(sizeof(double) * (size_t)reps);
+        double *times = malloc(sizeof(double) * 2 * (size_t)reps), *cpu = times + reps;
         for (int r = 0; r < reps; r++) {
             rt_denoise_options o = {threads, NULL, NULL, NULL};
             rt_error err;
-            double t0 = now_seconds();
+            double t0 = now_seconds(), c0 = clock_seconds(CLOCK_PROCESS_CPUTIME_ID);
             if (rt_denoise(&in, &o, out, &err) != RT_OK) {
                 fprintf(stderr, "bench_denoise: %s\n", err.message);
                 return 1;
             }
             times[r] = now_seconds() - t0;
+            cpu[r] = clock_seconds(CLOCK_PROCESS_CPUTIME_ID) - c0;
         }
         qsort(times, (size_t)reps, sizeof(double), compare_double);
+        qsort(cpu, (size_t)reps, sizeof(double), compare_double);
         double mp = (double)n * 1e-6;
-        printf("%8d %10.1f %10.1f %14.1f\n", threads, times[0] * 1e3, times[reps / 2] * 1e3,
-               times[0] * 1e3 / mp);
+        printf("%8d %10.1f %10.1f %14.1f %14.1f\n", threads, times[0] * 1e3,
+               times[reps / 2] * 1e3, times[0] * 1e3 / mp, cpu[reps / 2] * 1e3);
         free(times);
         while (*t && *t != ',')
             t++;
