@@ -1,8 +1,9 @@
 /* test_denoise.c — rt_denoise (src/core/denoise/) on synthetic buffers of
  * known truth: a constant image comes back unchanged, an albedo edge of 10×
  * does not bleed, the result is the same for any thread count, a cancel
- * stops it, bad input is refused, and on a noisy image the error is below
- * the raw error and falls with the noise toward the input (no bias floor).
+ * stops it, bad input is refused, on a noisy image the error is below
+ * the raw error and falls with the noise toward the input (no bias floor),
+ * and an isolated firefly's energy stays in the image without a blotch.
  *
  * The noise: each half is truth + σ·truth·g with g a standard normal drawn
  * from a hash of (pixel, channel, half, seed), so the halves are

@@ -28,7 +28,7 @@
  *     first-pass result (phase_guide), one more candidate for step 5;
  *  5. bandwidth selection (NFOR Sec. 5.3, Rousselle et al. 2013 Sec. 5):
  *     candidates are the filtered images at NL-means bandwidths k = 0.5,
- *     1 and 2 and the raw image; a candidate's squared error is estimated
+ *     1 and 2, the second pass's and the raw image; a candidate's squared error is estimated
  *     per pixel from each filtered half against the other raw half, which
  *     its values never saw (phase_error), on the luminance, box-filtered
  *     over a 5×5 window; each pixel takes the candidate of least estimated error, and
