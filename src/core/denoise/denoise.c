@@ -2,6 +2,9 @@
  * NFOR class (Bitterli et al. 2016, "Nonlinearly weighted first-order
  * regression for denoising Monte Carlo renderings"), sized to run in
  * O(pixels × window):
+ *  0. outliers (a firefly in one half) are cut down to a robust local
+ *     level before anything else sees them; their excess comes back in
+ *     step 6 (phase_outlier);
  *  1. the two half buffers a, b (even and odd samples) give each pixel's
  *     variance without bias: Var(half) ≈ (a−b)²/2, Var(mean) ≈ (a−b)²/4,
  *     box-filtered 3×3 (Rousselle et al. 2012, Sec. 4: a smoothed variance
@@ -20,16 +23,20 @@
  *     features − centre's, screen offset); every pixel averages the
  *     predictions of the centres whose window holds it, each with the
  *     weight it had in that fit (collaborative regression, NFOR Sec. 4.3);
+ *  4b. a second pass (Rousselle et al. 2013; NFOR Sec. 5.2): the halves
+ *     are fitted again with NL-means weights from the other half's
+ *     first-pass result (phase_guide), one more candidate for step 5;
  *  5. bandwidth selection (NFOR Sec. 5.3, Rousselle et al. 2013 Sec. 5):
  *     candidates are the filtered images at NL-means bandwidths k = 0.5,
- *     1 and 2 and the raw image; a candidate's squared error is estimated
+ *     1 and 2, the second pass's and the raw image; a candidate's squared error is estimated
  *     per pixel from each filtered half against the other raw half, which
  *     its values never saw (phase_error), on the luminance, box-filtered
- *     over a 7×7 window; each pixel takes the candidate of least estimated error, and
+ *     over a 5×5 window; each pixel takes the candidate of least estimated error, and
  *     the choice is box-filtered 3×3 so that the blend has no seams. The
  *     chosen error is options->error.
- *  6. a low-frequency energy correction keeps the regions' means
- *     (phase_energy).
+ *  6. a low-frequency energy correction gives what the filter moved
+ *     back within 16 pixels and keeps the image's sum exactly
+ *     (phase_energy_*).
  * Every step writes per-pixel (or per-centre) results that depend on
  * their inputs only, so the output is identical for any thread count. */
 #include <math.h>
@@ -45,19 +52,46 @@ static const float BANDWIDTHS[] = {0.5f, 1.0f, 2.0f};
 #define BANDWIDTH_COUNT (int)(sizeof BANDWIDTHS / sizeof BANDWIDTHS[0])
 /* Filters: half × bandwidth. Candidates: the bandwidths' results, then raw. */
 #define FILTERS (2 * BANDWIDTH_COUNT)
-#define CANDIDATES (BANDWIDTH_COUNT + 1)
-#define RAW_CANDIDATE BANDWIDTH_COUNT
-#define ERROR_RADIUS 3
+/* The second pass (Rousselle et al. 2013, Sec. 4.3; NFOR Sec. 5.2): each
+ * half is fitted again, at bandwidth PASS2_K, with NL-means weights from
+ * the other half's first-pass result at k = BANDWIDTHS[GUIDE_BANDWIDTH]
+ * (far less noisy than its raw colour, so the weights follow the image,
+ * not the noise). Its two halves follow the first pass's in `filtered`.
+ * At 16 spp raw/denoised smallpt 8.30× → 8.58×, cornell 11.8× → 12.1×,
+ * bunny 4.41× → 5.22× (seed 1; PASS2_K 1: 8.62×, 11.8×, 4.77×; 4: 8.93×, 12.0×,
+ * 5.46× but bunny at 256 spp 2.28× against 2.34×). */
+#define GUIDE_BANDWIDTH 1
+#define PASS2_K 2.0f
+#define SECOND_PASS FILTERS
+#define ALL_FILTERS (FILTERS + 2)
+#define CANDIDATES (BANDWIDTH_COUNT + 2)
+#define PASS2_CANDIDATE BANDWIDTH_COUNT
+#define RAW_CANDIDATE (BANDWIDTH_COUNT + 1)
+/* 5×5 (was 7×7): with the outliers cut the error estimate needs less smoothing; at 16 spp
+ * raw/denoised smallpt 8.26× → 8.30×, cornell 11.5× → 11.8×, bunny 3.64× → 4.41×. */
+#define ERROR_RADIUS 2
 #define CHOICE_RADIUS 1
 #define ERROR_TERMS CANDIDATES
 #define ENERGY_RADIUS 16
-#define ENERGY_RATIO_MIN 0.01
+#define OUTLIER_RADIUS 2
+/* 6 σ. Without the cut → 4 σ: smallpt 128×96 at 16 spp 5.7× → 8.3× less relMSE than raw
+ * (3 σ: 8.5×, 6 σ: 7.6×). With the second pass, on smallpt 256×192 the cut costs at high
+ * counts, where fireflies are most pixels' noise rather than outliers: relMSE at 16/64/128
+ * spp 4 σ 8.53e-3/3.73e-3/1.91e-3, 6 σ 8.64e-3/3.22e-3/1.86e-3, 8 σ 8.66e-3/3.07e-3/1.80e-3,
+ * no cut 9.57e-3/3.25e-3; 6 σ on the 128×96 scenes at 4–256 spp: smallpt, cornell and
+ * materials within −4 % … +4 % of 4 σ, bunny 2–7 % worse. */
+#define OUTLIER_SIGMAS 6.0f
 
 typedef struct denoise_job {
     const rt_denoise_input *in;
     int w, h;
-    float *half[2];    /* per pixel RGB: the halves re-centred on the colour */
-    float *energy_rows; /* per pixel: output and colour RGB summed along the row */
+    float *raw_half[2]; /* per pixel RGB: the halves re-centred on the colour */
+    float *lum;         /* per pixel: the raw halves' luminances and (a−b)²/2 of it */
+    float *half[2];     /* per pixel RGB: the halves without their outliers */
+    float *base;        /* per pixel RGB: their mean, the colour the filter sees */
+    float *energy;      /* per pixel: max(output, 0) and colour − output, RGB each */
+    float *shares;      /* per pixel: the residual per unit of box output, and per pixel */
+    float *energy_rows; /* per pixel: energy or shares summed along the row */
     float *difference; /* per pixel: (a−b)² per channel, then of the luminance */
     float *var_half;   /* per pixel RGB: smoothed variance of one half */
     float *var_lum;    /* per pixel: smoothed variance of the mean's luminance */
@@ -66,7 +100,12 @@ typedef struct denoise_job {
     int *cx, *cy;
     float *distance[2]; /* per centre: DENOISE_WINDOW NL-means distances on half h */
     float *beta;        /* per centre: FILTERS × DENOISE_BETA */
-    float *filtered;    /* per pixel: FILTERS × RGB */
+    int pass;           /* 0, then 1 for the second pass's distances, fits, gather */
+    float *guide[2];    /* per pixel RGB: half h's first-pass result, the second pass's guide */
+    float *guide_var;   /* per pixel RGB: its variance, (a−b)²/2 box-filtered 3×3 */
+    float *distance2[2]; /* per centre: the second pass's distances on guide h */
+    float *beta2;       /* per centre: 2 × DENOISE_BETA */
+    float *filtered;    /* per pixel: ALL_FILTERS × RGB */
     float *error_raw;   /* per pixel: ERROR_TERMS, one per candidate */
     float *error_rows;  /* per pixel: ERROR_TERMS summed along the row */
     float *error;       /* per pixel: CANDIDATES, box-filtered */
@@ -98,15 +137,103 @@ static void phase_difference(void *arg, int y)
          * difference (the noise estimate) and average to the colour exactly,
          * so that the output follows the image even where the halves' counts
          * differ or were not kept (a one-sample deterministic render). */
+        float *r0 = &j->raw_half[0][3 * p], *r1 = &j->raw_half[1][3 * p];
         for (int ch = 0; ch < 3; ch++) {
-            j->half[0][3 * p + (size_t)ch] = col[ch] + 0.5f * d[ch];
-            j->half[1][3 * p + (size_t)ch] = col[ch] - 0.5f * d[ch];
+            r0[ch] = col[ch] + 0.5f * d[ch];
+            r1[ch] = col[ch] - 0.5f * d[ch];
         }
-        float *out = &j->difference[4 * p];
-        for (int c = 0; c < 3; c++)
-            out[c] = d[c] * d[c];
-        float l = luminance(d);
-        out[3] = l * l;
+        float dl = luminance(d);
+        float *l = &j->lum[3 * p];
+        l[0] = luminance(r0);
+        l[1] = luminance(r1);
+        l[2] = 0.5f * dl * dl; /* one sample of Var(half luminance) */
+    }
+}
+
+/* The median of v[0..n) (n odd), reordering v. */
+static float median(float *v, int n)
+{
+    int lo = 0, hi = n - 1, k = n / 2;
+    while (lo < hi) {
+        float pivot = v[(lo + hi) / 2];
+        int i = lo, e = hi;
+        while (i <= e) {
+            while (v[i] < pivot)
+                i++;
+            while (v[e] > pivot)
+                e--;
+            if (i <= e) {
+                float t = v[i];
+                v[i++] = v[e];
+                v[e--] = t;
+            }
+        }
+        if (k <= e)
+            hi = e;
+        else if (k >= i)
+            lo = i;
+        else
+            break;
+    }
+    return v[k];
+}
+
+/* Outliers (fireflies): a half's pixel whose luminance exceeds both the
+ * median of its half over the OUTLIER_RADIUS box and the other half's value
+ * at the pixel by more than OUTLIER_SIGMAS robust standard deviations of a
+ * half (σ² from the box's median of (a−b)²/2, ÷ 0.455, the median of χ²₁)
+ * is scaled down to that level before filtering. A firefly seen by one half
+ * only would otherwise survive the filter (the other half's weights keep it
+ * as an own-pixel value) or, through its (a−b)² in the smoothed variance,
+ * make its neighbours' NL-means distances small and spread it into a
+ * blotch. Its excess is not lost: it is part of the residual colour −
+ * output that the energy phase returns within 16 pixels. A rare event's
+ * excess in a pixel falls as 1/N and σ as 1/√N, so fewer pixels are cut
+ * as samples grow: the result stays consistent. A noise-free pixel (a = b)
+ * is never cut. The kept halves give the variance (difference) and the
+ * colour the filter sees (base). */
+static void phase_outlier(void *arg, int y)
+{
+    denoise_job *j = arg;
+    enum { SIDE = 2 * OUTLIER_RADIUS + 1 };
+    int y0 = y - OUTLIER_RADIUS < 0 ? 0 : y - OUTLIER_RADIUS;
+    int y1 = y + OUTLIER_RADIUS >= j->h ? j->h - 1 : y + OUTLIER_RADIUS;
+    for (int x = 0; x < j->w; x++) {
+        int x0 = x - OUTLIER_RADIUS < 0 ? 0 : x - OUTLIER_RADIUS;
+        int x1 = x + OUTLIER_RADIUS >= j->w ? j->w - 1 : x + OUTLIER_RADIUS;
+        float box[3][SIDE * SIDE];
+        int n = 0;
+        for (int qy = y0; qy <= y1; qy++)
+            for (int qx = x0; qx <= x1; qx++, n++) {
+                const float *l = &j->lum[3 * pixel_index(j, qx, qy)];
+                for (int k = 0; k < 3; k++)
+                    box[k][n] = l[k];
+            }
+        if (!(n & 1))
+            n--; /* a clipped box of even count: drop its last pixel */
+        float sigma = OUTLIER_SIGMAS * sqrtf(median(box[2], n) / 0.455f);
+        size_t p = pixel_index(j, x, y);
+        const float *l = &j->lum[3 * p];
+        float *kept[2] = {&j->half[0][3 * p], &j->half[1][3 * p]};
+        for (int h = 0; h < 2; h++) {
+            const float *raw = &j->raw_half[h][3 * p];
+            float other = l[1 - h], limit = other + sigma;
+            if (l[h] > limit) { /* only then can the median matter */
+                float level = median(box[h], n) + sigma;
+                limit = level > limit ? level : limit;
+            }
+            float scale = l[h] > limit && l[h] > 0.0f ? limit / l[h] : 1.0f;
+            for (int c = 0; c < 3; c++)
+                kept[h][c] = raw[c] * scale;
+        }
+        float d[3];
+        for (int c = 0; c < 3; c++) {
+            d[c] = kept[0][c] - kept[1][c];
+            j->base[3 * p + (size_t)c] = 0.5f * (kept[0][c] + kept[1][c]);
+            j->difference[4 * p + (size_t)c] = d[c] * d[c];
+        }
+        float dl = luminance(d);
+        j->difference[4 * p + 3] = dl * dl;
     }
 }
 
@@ -176,11 +303,12 @@ static void phase_distance(void *arg, int row)
 {
     denoise_job *j = arg;
     for (int h = 0; h < 2; h++) {
-        denoise_plane plane = {j->w, j->h, j->half[h], j->var_half};
+        denoise_plane plane = j->pass ? (denoise_plane){j->w, j->h, j->guide[h], j->guide_var}
+                                      : (denoise_plane){j->w, j->h, j->half[h], j->var_half};
+        float *out = j->pass ? j->distance2[h] : j->distance[h];
         for (int col = 0; col < j->ncx; col++) {
             size_t c = (size_t)row * (size_t)j->ncx + (size_t)col;
-            denoise_nlmeans_window(&plane, j->cx[col], j->cy[row],
-                                   &j->distance[h][c * DENOISE_WINDOW]);
+            denoise_nlmeans_window(&plane, j->cx[col], j->cy[row], &out[c * DENOISE_WINDOW]);
         }
     }
 }
@@ -192,19 +320,21 @@ static void phase_fit(void *arg, int row)
     const float *color[FILTERS];
     for (int col = 0; col < j->ncx; col++) {
         size_t c = (size_t)row * (size_t)j->ncx + (size_t)col;
+        int bands = j->pass ? 1 : BANDWIDTH_COUNT;
         for (int h = 0; h < 2; h++) {
             /* Cross-filtering: half h's weights come from the other half. */
-            const float *d = &j->distance[1 - h][c * DENOISE_WINDOW];
-            for (int k = 0; k < BANDWIDTH_COUNT; k++) {
-                int f = h * BANDWIDTH_COUNT + k;
-                float inv_k2 = 1.0f / (BANDWIDTHS[k] * BANDWIDTHS[k]);
+            const float *d = &(j->pass ? j->distance2 : j->distance)[1 - h][c * DENOISE_WINDOW];
+            for (int k = 0; k < bands; k++) {
+                int f = h * bands + k;
+                float inv_k2 = j->pass ? 1.0f / (PASS2_K * PASS2_K) : 1.0f / (BANDWIDTHS[k] * BANDWIDTHS[k]);
                 color[f] = j->half[h];
                 for (int i = 0; i < DENOISE_WINDOW; i++)
                     weight[f][i] = expf(-(d[i] > 0.0f ? d[i] : 0.0f) * inv_k2); /* exp(−∞) = 0 outside */
             }
         }
-        denoise_fit(j->features, j->w, j->h, j->cx[col], j->cy[row], FILTERS, color,
-                    (const float(*)[DENOISE_WINDOW])weight, &j->beta[c * FILTERS * DENOISE_BETA]);
+        denoise_fit(j->features, j->w, j->h, j->cx[col], j->cy[row], 2 * bands, color,
+                    (const float(*)[DENOISE_WINDOW])weight,
+                    j->pass ? &j->beta2[c * 2 * DENOISE_BETA] : &j->beta[c * FILTERS * DENOISE_BETA]);
     }
 }
 
@@ -241,6 +371,10 @@ static void phase_gather(void *arg, int y)
     denoise_job *j = arg;
     int r0, r1;
     centres_holding(j->cy, j->ncy, y, &r0, &r1);
+    const int bands = j->pass ? 1 : BANDWIDTH_COUNT, fits = 2 * bands;
+    const int first = j->pass ? SECOND_PASS : 0;
+    float *const *distance = j->pass ? j->distance2 : j->distance;
+    const float *betas = j->pass ? j->beta2 : j->beta;
     for (int x = 0; x < j->w; x++) {
         int c0, c1;
         centres_holding(j->cx, j->ncx, x, &c0, &c1);
@@ -253,14 +387,15 @@ static void phase_gather(void *arg, int y)
                 float xrow[DENOISE_DIM];
                 denoise_design_row(j->features, j->w, x, y, j->cx[col], j->cy[row], xrow);
                 for (int h = 0; h < 2; h++) {
-                    float d = j->distance[1 - h][c * DENOISE_WINDOW + (size_t)idx];
-                    float w1 = expf(-(d > 0.0f ? d : 0.0f)); /* the weight at k = 1 */
-                    for (int k = 0; k < BANDWIDTH_COUNT; k++) {
-                        int f = h * BANDWIDTH_COUNT + k;
-                        float w = bandwidth_weight(w1, k);
+                    float d = distance[1 - h][c * DENOISE_WINDOW + (size_t)idx];
+                    /* The weight at k = 1 (first pass) or at PASS2_K (second). */
+                    float w1 = expf(-(d > 0.0f ? d : 0.0f) * (j->pass ? 1.0f / (PASS2_K * PASS2_K) : 1.0f));
+                    for (int k = 0; k < bands; k++) {
+                        int f = h * bands + k;
+                        float w = j->pass ? w1 : bandwidth_weight(w1, k);
                         if (!(w > 0.0f))
                             continue;
-                        const float *beta = &j->beta[(c * FILTERS + (size_t)f) * DENOISE_BETA];
+                        const float *beta = &betas[(c * (size_t)fits + (size_t)f) * DENOISE_BETA];
                         float pred[3] = {0.0f, 0.0f, 0.0f};
                         for (int i = 0; i < DENOISE_DIM; i++)
                             for (int ch = 0; ch < 3; ch++)
@@ -273,28 +408,76 @@ static void phase_gather(void *arg, int y)
             }
         }
         size_t p = pixel_index(j, x, y);
-        for (int f = 0; f < FILTERS; f++)
+        for (int f = 0; f < fits; f++)
             for (int ch = 0; ch < 3; ch++)
                 /* wsum > 0: the nearest centre's window holds p, and a half's
                  * own patch distance to itself is ≤ 0 (weight 1) only at the
                  * centre; elsewhere a weight can underflow, so fall back to the
                  * half's own value. */
-                j->filtered[(p * FILTERS + (size_t)f) * 3 + (size_t)ch] =
+                j->filtered[(p * ALL_FILTERS + (size_t)(first + f)) * 3 + (size_t)ch] =
                     wsum[f] > 0.0 ? (float)(sum[f][ch] / wsum[f])
-                                  : j->half[f / BANDWIDTH_COUNT][3 * p + (size_t)ch];
+                                  : j->half[f / bands][3 * p + (size_t)ch];
+    }
+}
+
+/* The guides of the second pass: each half's first-pass result at
+ * k = GUIDE_BANDWIDTH, and from here on the distances, fits and gather
+ * are the second pass's (a one-item phase: j->pass is read by later
+ * phases only). */
+static void phase_guide(void *arg, int item)
+{
+    denoise_job *j = arg;
+    (void)item;
+    size_t n = (size_t)j->w * (size_t)j->h;
+    for (size_t p = 0; p < n; p++)
+        for (int h = 0; h < 2; h++)
+            memcpy(&j->guide[h][3 * p],
+                   &j->filtered[(p * ALL_FILTERS + (size_t)(h * BANDWIDTH_COUNT + GUIDE_BANDWIDTH)) * 3],
+                   3 * sizeof(float));
+    j->pass = 1;
+}
+
+/* The guides' variance per channel: (a−b)²/2 box-filtered 3×3, as for the
+ * raw halves (the two guides' noise is nearly independent: each saw the
+ * other half only through its weights). */
+static void phase_guide_variance(void *arg, int y)
+{
+    denoise_job *j = arg;
+    for (int x = 0; x < j->w; x++) {
+        double sum[3] = {0};
+        int n = 0;
+        for (int qy = y - 1; qy <= y + 1; qy++)
+            for (int qx = x - 1; qx <= x + 1; qx++) {
+                if (qx < 0 || qy < 0 || qx >= j->w || qy >= j->h)
+                    continue;
+                size_t q = pixel_index(j, qx, qy);
+                for (int c = 0; c < 3; c++) {
+                    double d = j->guide[0][3 * q + (size_t)c] - j->guide[1][3 * q + (size_t)c];
+                    sum[c] += 0.5 * d * d;
+                }
+                n++;
+            }
+        for (int c = 0; c < 3; c++)
+            j->guide_var[3 * pixel_index(j, x, y) + (size_t)c] = (float)(sum[c] / n);
     }
 }
 
 /* ------------------------------------------------------------ 5: selection */
 
+/* The filtered halves of candidate k (not the raw one) in `filtered`. */
+static const float *candidate_half(const denoise_job *j, size_t p, int k, int h)
+{
+    int f = k == PASS2_CANDIDATE ? SECOND_PASS + h : h * BANDWIDTH_COUNT + k;
+    return &j->filtered[(p * ALL_FILTERS + (size_t)f) * 3];
+}
+
 static void candidate_color(const denoise_job *j, size_t p, int k, float *rgb)
 {
     if (k == RAW_CANDIDATE) {
-        memcpy(rgb, &j->in->color[3 * p], 3 * sizeof(float));
+        memcpy(rgb, &j->base[3 * p], 3 * sizeof(float));
         return;
     }
-    const float *a = &j->filtered[(p * FILTERS + (size_t)k) * 3];
-    const float *b = &j->filtered[(p * FILTERS + (size_t)(BANDWIDTH_COUNT + k)) * 3];
+    const float *a = candidate_half(j, p, k, 0), *b = candidate_half(j, p, k, 1);
     for (int c = 0; c < 3; c++)
         rgb[c] = 0.5f * (a[c] + b[c]);
 }
@@ -307,9 +490,9 @@ static void phase_error(void *arg, int y)
         float v = j->var_lum[p];
         float *e = &j->error_raw[p * ERROR_TERMS];
         float la = luminance(&j->half[0][3 * p]), lb = luminance(&j->half[1][3 * p]);
-        for (int k = 0; k < BANDWIDTH_COUNT; k++) {
-            float fa = luminance(&j->filtered[(p * FILTERS + (size_t)k) * 3]);
-            float fb = luminance(&j->filtered[(p * FILTERS + (size_t)(BANDWIDTH_COUNT + k)) * 3]);
+        for (int k = 0; k < RAW_CANDIDATE; k++) {
+            float fa = luminance(candidate_half(j, p, k, 0));
+            float fb = luminance(candidate_half(j, p, k, 1));
             /* Each filtered half against the other raw half, which its values
              * never saw: E[(F_a − b)²] = MSE(F_a) + Var(b) (b enters F_a only
              * through its weights), Var(b) = 2 Var(c). The mean of the two
@@ -399,51 +582,109 @@ static void phase_output(void *arg, int y)
 
 /* ------------------------------------------------------------ 6: energy */
 
-/* The output and the colour summed over ENERGY_RADIUS row neighbours. */
-static void phase_energy_rows(void *arg, int y)
+/* The clipped box of ENERGY_RADIUS around v on an axis of n pixels. */
+static void energy_span(int v, int n, int *lo, int *hi)
 {
-    denoise_job *j = arg;
+    *lo = v - ENERGY_RADIUS < 0 ? 0 : v - ENERGY_RADIUS;
+    *hi = v + ENERGY_RADIUS >= n ? n - 1 : v + ENERGY_RADIUS;
+}
+
+/* `in` (6 floats a pixel) summed over the row neighbours of the box. */
+static void energy_box_rows(const denoise_job *j, const float *in, int y, float *out)
+{
     for (int x = 0; x < j->w; x++) {
         double sum[6] = {0};
-        int x0 = x - ENERGY_RADIUS < 0 ? 0 : x - ENERGY_RADIUS;
-        int x1 = x + ENERGY_RADIUS >= j->w ? j->w - 1 : x + ENERGY_RADIUS;
-        for (int qx = x0; qx <= x1; qx++) {
-            size_t q = pixel_index(j, qx, y);
-            for (int c = 0; c < 3; c++) {
-                sum[c] += j->out[3 * q + (size_t)c];
-                sum[3 + c] += j->in->color[3 * q + (size_t)c];
-            }
-        }
+        int x0, x1;
+        energy_span(x, j->w, &x0, &x1);
+        for (int qx = x0; qx <= x1; qx++)
+            for (int c = 0; c < 6; c++)
+                sum[c] += in[6 * pixel_index(j, qx, y) + (size_t)c];
         for (int c = 0; c < 6; c++)
-            j->energy_rows[6 * pixel_index(j, x, y) + (size_t)c] = (float)sum[c];
+            out[6 * pixel_index(j, x, y) + (size_t)c] = (float)sum[c];
     }
 }
 
-/* Each pixel scaled by raw / denoised of the (2·ENERGY_RADIUS+1)² box
- * around it, per channel: what the regression moved between regions (a
- * firefly's energy spread unevenly, a row-normalised filter's columns not
- * summing to one) is put back at low frequency, so that the image and its
- * regions keep the raw mean; the raw box mean's own noise, that of ~10³
- * pixels averaged, adds little. */
-static void phase_energy(void *arg, int y)
+/* `rows` (energy_box_rows' result) summed over the column neighbours. */
+static void energy_box_sum(const denoise_job *j, const float *rows, int x, int y, double *sum)
+{
+    int y0, y1;
+    energy_span(y, j->h, &y0, &y1);
+    for (int c = 0; c < 6; c++)
+        sum[c] = 0.0;
+    for (int qy = y0; qy <= y1; qy++)
+        for (int c = 0; c < 6; c++)
+            sum[c] += rows[6 * pixel_index(j, x, qy) + (size_t)c];
+}
+
+/* The residual r = colour − output of every pixel q goes back to the
+ * pixels p of the (2·ENERGY_RADIUS+1)² box around q, in proportion to
+ * their output: p gets r_q · max(out_p, 0) / D_q with D_q the box's sum of
+ * max(out, 0) (uniformly, r_q / |box|, where D_q is 0). The shares of one
+ * q sum to one, so the image keeps the colour's sum exactly, and what the
+ * filter moved or dropped (a firefly's excess, a filter whose columns do
+ * not sum to one) stays within 16 pixels of where it was. The boxes are
+ * symmetric (q in box(p) ⇔ p in box(q)), so a pixel's gain is a box sum of
+ * its neighbours' r_q / D_q (phase_energy_gain).
+ * Pass 1: per pixel, max(out, 0) and the residual, for the row sums. */
+static void phase_energy_residual(void *arg, int y)
 {
     denoise_job *j = arg;
-    int y0 = y - ENERGY_RADIUS < 0 ? 0 : y - ENERGY_RADIUS;
-    int y1 = y + ENERGY_RADIUS >= j->h ? j->h - 1 : y + ENERGY_RADIUS;
     for (int x = 0; x < j->w; x++) {
-        double sum[6] = {0};
-        for (int qy = y0; qy <= y1; qy++) {
-            const float *e = &j->energy_rows[6 * pixel_index(j, x, qy)];
-            for (int c = 0; c < 6; c++)
-                sum[c] += e[c];
+        size_t p = pixel_index(j, x, y);
+        for (int c = 0; c < 3; c++) {
+            float o = j->out[3 * p + (size_t)c];
+            j->energy[6 * p + (size_t)c] = o > 0.0f ? o : 0.0f;
+            j->energy[6 * p + 3 + (size_t)c] = j->in->color[3 * p + (size_t)c] - o;
         }
+    }
+}
+
+static void phase_energy_rows(void *arg, int y)
+{
+    denoise_job *j = arg;
+    energy_box_rows(j, j->energy, y, j->energy_rows);
+}
+
+/* Pass 2: per pixel q, its residual's shares: r_q / D_q (per unit of
+ * output) and r_q / |box| (uniform, where D_q is 0). */
+static void phase_energy_shares(void *arg, int y)
+{
+    denoise_job *j = arg;
+    int y0, y1;
+    energy_span(y, j->h, &y0, &y1);
+    for (int x = 0; x < j->w; x++) {
+        double sum[6];
+        energy_box_sum(j, j->energy_rows, x, y, sum);
+        int x0, x1;
+        energy_span(x, j->w, &x0, &x1);
+        double count = (double)((x1 - x0 + 1) * (y1 - y0 + 1));
+        size_t p = pixel_index(j, x, y);
+        for (int c = 0; c < 3; c++) {
+            double r = j->energy[6 * p + 3 + (size_t)c];
+            bool lit = sum[c] > 1e-12;
+            j->shares[6 * p + (size_t)c] = lit ? (float)(r / sum[c]) : 0.0f;
+            j->shares[6 * p + 3 + (size_t)c] = lit ? 0.0f : (float)(r / count);
+        }
+    }
+}
+
+static void phase_energy_share_rows(void *arg, int y)
+{
+    denoise_job *j = arg;
+    energy_box_rows(j, j->shares, y, j->energy_rows);
+}
+
+/* Pass 3: every pixel gathers its shares of the residuals around it. */
+static void phase_energy_gain(void *arg, int y)
+{
+    denoise_job *j = arg;
+    for (int x = 0; x < j->w; x++) {
+        double sum[6];
+        energy_box_sum(j, j->energy_rows, x, y, sum);
         float *o = &j->out[3 * pixel_index(j, x, y)];
         for (int c = 0; c < 3; c++) {
-            double den = sum[c], raw = sum[3 + c];
-            /* Only where both are clearly positive: a black or signed region
-             * is left as the regression made it. */
-            if (den > 1e-12 && raw > 1e-12)
-                o[c] = (float)(o[c] * fmin(fmax(raw / den, ENERGY_RATIO_MIN), 1.0 / ENERGY_RATIO_MIN));
+            double positive = o[c] > 0.0f ? o[c] : 0.0f;
+            o[c] = (float)(o[c] + positive * sum[c] + sum[3 + c]);
         }
     }
 }
@@ -511,8 +752,14 @@ static int *centre_axis(int size, int *count)
 
 static void job_free(denoise_job *j)
 {
+    free(j->raw_half[0]);
+    free(j->raw_half[1]);
+    free(j->lum);
     free(j->half[0]);
     free(j->half[1]);
+    free(j->base);
+    free(j->energy);
+    free(j->shares);
     free(j->energy_rows);
     free(j->difference);
     free(j->var_half);
@@ -524,6 +771,12 @@ static void job_free(denoise_job *j)
     free(j->distance[1]);
     free(j->beta);
     free(j->filtered);
+    free(j->guide[0]);
+    free(j->guide[1]);
+    free(j->guide_var);
+    free(j->distance2[0]);
+    free(j->distance2[1]);
+    free(j->beta2);
     free(j->error_raw);
     free(j->error_rows);
     free(j->error);
@@ -540,8 +793,14 @@ static bool job_alloc(denoise_job *j)
     if (!j->cx || !j->cy)
         return false;
     size_t centres = (size_t)j->ncx * (size_t)j->ncy;
+    j->raw_half[0] = float_array(3 * n);
+    j->raw_half[1] = float_array(3 * n);
+    j->lum = float_array(3 * n);
     j->half[0] = float_array(3 * n);
     j->half[1] = float_array(3 * n);
+    j->base = float_array(3 * n);
+    j->energy = float_array(6 * n);
+    j->shares = float_array(6 * n);
     j->energy_rows = float_array(6 * n);
     j->difference = float_array(4 * n);
     j->var_half = float_array(3 * n);
@@ -550,13 +809,19 @@ static bool job_alloc(denoise_job *j)
     j->distance[0] = float_array(centres * DENOISE_WINDOW);
     j->distance[1] = float_array(centres * DENOISE_WINDOW);
     j->beta = float_array(centres * FILTERS * DENOISE_BETA);
-    j->filtered = float_array(n * FILTERS * 3);
+    j->filtered = float_array(n * ALL_FILTERS * 3);
+    j->guide[0] = float_array(3 * n);
+    j->guide[1] = float_array(3 * n);
+    j->guide_var = float_array(3 * n);
+    j->distance2[0] = float_array(centres * DENOISE_WINDOW);
+    j->distance2[1] = float_array(centres * DENOISE_WINDOW);
+    j->beta2 = float_array(centres * 2 * DENOISE_BETA);
     j->error_raw = float_array(n * ERROR_TERMS);
     j->error_rows = float_array(n * ERROR_TERMS);
     j->error = float_array(n * CANDIDATES);
     j->choice = malloc(n);
-    return j->half[0] && j->half[1] && j->energy_rows && j->difference && j->var_half && j->var_lum && j->features && j->distance[0] &&
-           j->distance[1] && j->beta && j->filtered && j->error_raw && j->error_rows && j->error && j->choice;
+    return j->raw_half[0] && j->raw_half[1] && j->lum && j->base && j->half[0] && j->half[1] && j->energy && j->shares && j->energy_rows && j->difference && j->var_half && j->var_lum && j->features && j->distance[0] &&
+           j->distance[1] && j->beta && j->filtered && j->guide[0] && j->guide[1] && j->guide_var && j->distance2[0] && j->distance2[1] && j->beta2 && j->error_raw && j->error_rows && j->error && j->choice;
 }
 
 rt_status rt_denoise(const rt_denoise_input *input, const rt_denoise_options *options,
@@ -577,10 +842,14 @@ rt_status rt_denoise(const rt_denoise_input *input, const rt_denoise_options *op
     struct {
         denoise_item_fn fn;
         int items;
-    } phases[] = {{phase_difference, j.h}, {phase_prepare, j.h}, {phase_distance, j.ncy},
+    } phases[] = {{phase_difference, j.h}, {phase_outlier, j.h}, {phase_prepare, j.h}, {phase_distance, j.ncy},
+                  {phase_fit, j.ncy},      {phase_gather, j.h},
+                  {phase_guide, 1},        {phase_guide_variance, j.h}, {phase_distance, j.ncy},
                   {phase_fit, j.ncy},      {phase_gather, j.h},  {phase_error, j.h},
                   {phase_error_rows, j.h}, {phase_select, j.h},     {phase_output, j.h},
-                  {phase_energy_rows, j.h}, {phase_energy, j.h}};
+                  {phase_energy_residual, j.h}, {phase_energy_rows, j.h},
+                  {phase_energy_shares, j.h}, {phase_energy_share_rows, j.h},
+                  {phase_energy_gain, j.h}};
     status = RT_OK;
     for (size_t i = 0; i < sizeof phases / sizeof phases[0]; i++)
         if (!denoise_parallel(o->threads, phases[i].items, phases[i].fn, &j, o->cancelled,
