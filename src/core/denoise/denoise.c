@@ -32,7 +32,7 @@
  *     per pixel from each filtered half against the other raw half, which
  *     its values never saw (phase_error), on the luminance, box-filtered
  *     over a 5×5 window; each pixel takes the candidate of least estimated error, and
- *     the choice is box-filtered 3×3 so that the blend has no seams. The
+ *     the choice is box-filtered 5×5 so that the blend has no seams. The
  *     chosen error is options->error.
  *  6. a low-frequency energy correction gives what the filter moved
  *     back within 16 pixels and keeps the image's sum exactly
@@ -70,7 +70,12 @@ static const float BANDWIDTHS[] = {0.5f, 1.0f, 2.0f};
 /* 5×5 (was 7×7): with the outliers cut the error estimate needs less smoothing; at 16 spp
  * raw/denoised smallpt 8.26× → 8.30×, cornell 11.5× → 11.8×, bunny 3.64× → 4.41×. */
 #define ERROR_RADIUS 2
-#define CHOICE_RADIUS 1
+/* The choice is blended over 5×5 (was 3×3): raw/denoised at 4/16/64/256 spp smallpt 128×96
+ * 18.0/8.26/5.65/3.21× → 18.1/8.76/6.11/3.37×, cornell 128² 29.2/12.2/8.68/4.47× →
+ * 29.6/12.5/9.01/4.71×, bunny 96² 5.81/4.99/3.17/2.22× → 5.94/4.93/3.36/2.37×; smallpt 256×192
+ * at 16/64 spp relMSE 8.64e-3/3.22e-3 → 8.37e-3/2.95e-3 (7×7: 6.6e-3 at 16 spp but 7.4e-3 at
+ * 64, so not further). */
+#define CHOICE_RADIUS 2
 #define ERROR_TERMS CANDIDATES
 #define ENERGY_RADIUS 16
 #define OUTLIER_RADIUS 2
