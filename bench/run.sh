@@ -33,6 +33,20 @@ exec > >(tee "$OUT/bench.log") 2>&1
 
 part() { [[ ",$ONLY," == *",$1,"* ]]; }
 
+# ensure_ref NAME SCENE SIZE SPP: bench/refs/NAME.pfm rendered (bench_error
+# --make-ref) unless it is there for this scene file, size and sample count.
+ensure_ref() {
+    local want
+    want="scene $2 sha256 $(sha256sum "$2" | cut -d' ' -f1) size $3 spp $4"
+    if [ ! -f "bench/refs/$1.pfm" ] || [ "$(cat "bench/refs/$1.meta" 2>/dev/null)" != "$want" ]; then
+        echo
+        echo "== reference $1 missing or stale: rendering it ($4 spp; minutes)"
+        "$BUILD/bench/bench_error" "$2" --make-ref "bench/refs/$1.pfm" --size "$3" --spp "$4" \
+            | tee "bench/refs/$1.log"
+        echo "$want" > "bench/refs/$1.meta"
+    fi
+}
+
 echo "== machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p' | head -1)"
 echo "   $(date -u '+%Y-%m-%d %H:%M UTC'), rt $(git rev-parse --short HEAD 2>/dev/null || echo '?')" \
      "(plus uncommitted changes if any), load average $(cut -d' ' -f1-3 /proc/loadavg)"
@@ -152,14 +166,7 @@ if part denoise; then
     for spec in "smallpt scenes/smallpt.json 256x192" "cornell scenes/cornell.json 256x256" \
                 "bunny scenes/bunny.json 192x192"; do
         read -r name scene size <<< "$spec"
-        want="scene $scene sha256 $(sha256sum "$scene" | cut -d' ' -f1) size $size spp $REF_SPP"
-        if [ ! -f "bench/refs/$name.pfm" ] || [ "$(cat "bench/refs/$name.meta" 2>/dev/null)" != "$want" ]; then
-            echo
-            echo "== reference for $name missing or stale: rendering it ($REF_SPP spp; minutes)"
-            "$BUILD/bench/bench_error" "$scene" --make-ref "bench/refs/$name.pfm" --size "$size" \
-                --spp "$REF_SPP" | tee "bench/refs/$name.log"
-            echo "$want" > "bench/refs/$name.meta"
-        fi
+        ensure_ref "$name" "$scene" "$size" "$REF_SPP"
         echo
         echo "== denoise: $name at $size, raw and denoised up to $DENOISE_MAX_SPP spp"
         "$BUILD/bench/bench_error" "$scene" --ref "bench/refs/$name.pfm" --size "$size" \
@@ -182,14 +189,7 @@ if part estimate; then
         read -r name scene size ref_spp <<< "$spec"
         ref_spp=${ESTIMATE_REF_SPP:-$ref_spp}
         ref=bench/refs/${name}_small
-        want="scene $scene sha256 $(sha256sum "$scene" | cut -d' ' -f1) size $size spp $ref_spp"
-        if [ ! -f "$ref.pfm" ] || [ "$(cat "$ref.meta" 2>/dev/null)" != "$want" ]; then
-            echo
-            echo "== reference for the estimate of $name missing or stale: rendering it ($ref_spp spp; minutes)"
-            "$BUILD/bench/bench_error" "$scene" --make-ref "$ref.pfm" --size "$size" \
-                --spp "$ref_spp" | tee "$ref.log"
-            echo "$want" > "$ref.meta"
-        fi
+        ensure_ref "${name}_small" "$scene" "$size" "$ref_spp"
         echo
         echo "== estimate: $name at $size, the even/odd halves' estimate against the truth up to $ESTIMATE_MAX_SPP spp"
         "$BUILD/bench/bench_estimate" "$scene" --ref "$ref.pfm" --size "$size" \
