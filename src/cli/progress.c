@@ -2,7 +2,8 @@
  * The raw estimate is the core's (rt_renderer_estimate_relmse: the halves'
  * (a−b)²/4 over the 8 neighbours' mean² + 1e-2); the denoised one is the
  * denoiser's own error estimate (rt_denoise_options.error) over the
- * denoised value² + 1e-2 (it reads high: bench/README.md "Error estimate"). */
+ * denoised value² + 1e-2 (not reliable, 0.57–675× the truth on cornell and
+ * smallpt: bench/README.md "Error estimate"). */
 #include <math.h>
 #include <stdlib.h>
 
@@ -42,9 +43,9 @@ bool estimate_denoise(render_estimate *e, const rt_renderer *renderer, float *ou
     rt_denoise_options options = {.threads = 0, .error = error};
     bool ok = rt_renderer_denoise(renderer, &options, out, err) == RT_OK;
     double denoised = ok ? estimate_denoised_relmse(out, error, width, height) : -1.0;
-    /* The per-pixel estimates are unbiased, so their mean can come out below
-     * zero by chance; the raw image's estimate, which errs high, stands in
-     * then, so that --target-relmse never stops on it. */
+    /* The per-pixel estimates are unbiased for each candidate, so their mean
+     * can come out below zero by chance; the raw image's estimate stands in
+     * then, so that --target-relmse never stops on a negative number. */
     e->denoised = !ok ? -1.0 : denoised >= 0.0 ? denoised : e->raw;
     free(error);
     return ok;
