@@ -14,6 +14,7 @@
 #include <OpenEXR/openexr.h>
 
 #include "core/rt.h"
+#include "reference/scene_setup.h"
 #include "frontend/aov_output.h"
 #include "reference/exr_decode.h"
 
@@ -30,22 +31,10 @@ static void load_string(rt_scene *scene, const char *json)
 
 static void load_file(rt_scene *scene, const char *path, int width, int height, int spp)
 {
-    rt_error err;
-    cr_assert_eq(rt_scene_load_file(scene, path, &err), RT_OK, "%s", err.message);
-    scene->width = width;
-    scene->height = height;
+    test_scene_load(scene, path, width, height);
     scene->integrator.spp = spp;
 }
 
-static rt_renderer *make_renderer(const rt_scene *scene, int threads, unsigned aovs)
-{
-    rt_renderer *r;
-    rt_error err;
-    cr_assert_eq(rt_renderer_create(scene, threads, &r, &err), RT_OK, "%s", err.message);
-    cr_assert_eq(rt_renderer_set_aovs(r, aovs, &err), RT_OK, "%s", err.message);
-    cr_assert_eq(rt_renderer_aovs(r), aovs);
-    return r;
-}
 
 static float *copy_aov(const rt_renderer *r, rt_aov aov, int pixels)
 {
@@ -103,7 +92,7 @@ Test(aov, plane_albedo_normal_and_depth_are_exact)
 {
     rt_scene scene;
     load_string(&scene, plane_scene);
-    rt_renderer *r = make_renderer(&scene, 2, RT_DENOISE_AOVS);
+    rt_renderer *r = test_renderer_make_aovs(&scene, 2, RT_DENOISE_AOVS);
     cr_assert_eq(rt_renderer_render(r, 1), RT_OK);
     const uint32_t *counts = rt_renderer_aov_counts(r, RT_AOV_DEPTH);
     cr_assert_eq(counts[0], 1);
@@ -131,7 +120,7 @@ static void mirror_case(const char *integrator)
              integrator);
     rt_scene scene;
     load_string(&scene, json);
-    rt_renderer *r = make_renderer(&scene, 2, RT_DENOISE_AOVS);
+    rt_renderer *r = test_renderer_make_aovs(&scene, 2, RT_DENOISE_AOVS);
     cr_assert_eq(rt_renderer_render(r, 1), RT_OK);
     if (strcmp(integrator, "direct") == 0) {
         expect_plane(r, (double[]){0.3, 0.6, 0.9}, -1.0, 5.0);
@@ -169,7 +158,7 @@ Test(aov, through_glass_the_features_are_the_refracted_wall)
                 "                \"material\": \"glass\"},"
                 "               {\"type\": \"plane\", \"point\": [0, 0, -5], \"normal\": [0, 0, 1],"
                 "                \"material\": \"wall\"}]}");
-    rt_renderer *r = make_renderer(&scene, 1, RT_DENOISE_AOVS);
+    rt_renderer *r = test_renderer_make_aovs(&scene, 1, RT_DENOISE_AOVS);
     cr_assert_eq(rt_renderer_render(r, 1), RT_OK);
     expect_plane(r, (double[]){0.25, 0.5, 0.75}, 1.0, 3.0);
     rt_renderer_free(r);
@@ -181,7 +170,7 @@ Test(aov, escaped_camera_rays_have_zero_features)
     rt_scene scene;
     load_string(&scene, "{\"image\": {\"width\": 4, \"height\": 4}, \"background\": [0.5, 0.5, 0.5],"
                         " \"integrator\": {\"type\": \"path\"}}");
-    rt_renderer *r = make_renderer(&scene, 1, RT_DENOISE_AOVS);
+    rt_renderer *r = test_renderer_make_aovs(&scene, 1, RT_DENOISE_AOVS);
     cr_assert_eq(rt_renderer_render(r, 2), RT_OK);
     float *a = copy_aov(r, RT_AOV_ALBEDO, 16), *z = copy_aov(r, RT_AOV_DEPTH, 16);
     for (int p = 0; p < 16; p++)
@@ -226,7 +215,7 @@ Test(aov, halves_add_up_to_the_image_with_splats, .timeout = 60)
 {
     rt_scene scene;
     load_file(&scene, "scenes/cornell.json", 32, 24, 8);
-    rt_renderer *r = make_renderer(&scene, 2, RT_DENOISE_AOVS);
+    rt_renderer *r = test_renderer_make_aovs(&scene, 2, RT_DENOISE_AOVS);
     rt_render_plan plan;
     rt_renderer_plan_get(r, &plan);
     cr_assert(plan.caustic_splats, "cornell splats: the test covers the halves' splats");
@@ -256,8 +245,8 @@ Test(aov, bit_identical_for_threads_and_pass_splits, .timeout = 60)
 {
     rt_scene scene;
     load_file(&scene, "scenes/cornell.json", 32, 24, 8);
-    rt_renderer *one = make_renderer(&scene, 1, RT_DENOISE_AOVS);
-    rt_renderer *two = make_renderer(&scene, 2, RT_DENOISE_AOVS);
+    rt_renderer *one = test_renderer_make_aovs(&scene, 1, RT_DENOISE_AOVS);
+    rt_renderer *two = test_renderer_make_aovs(&scene, 2, RT_DENOISE_AOVS);
     cr_assert_eq(rt_renderer_render(one, 8), RT_OK);
     for (int k = 0; k < 3; k++) /* 3 + 3 + 2 */
         cr_assert_eq(rt_renderer_render(two, k < 2 ? 3 : 2), RT_OK);
@@ -275,9 +264,9 @@ Test(aov, parity_is_the_absolute_sample_index, .timeout = 60)
     rt_scene scene;
     load_file(&scene, "scenes/cornell.json", 16, 16, 8);
     int n = 16 * 16;
-    rt_renderer *full = make_renderer(&scene, 2, RT_DENOISE_AOVS);
-    rt_renderer *first = make_renderer(&scene, 2, RT_DENOISE_AOVS);
-    rt_renderer *second = make_renderer(&scene, 2, RT_DENOISE_AOVS);
+    rt_renderer *full = test_renderer_make_aovs(&scene, 2, RT_DENOISE_AOVS);
+    rt_renderer *first = test_renderer_make_aovs(&scene, 2, RT_DENOISE_AOVS);
+    rt_renderer *second = test_renderer_make_aovs(&scene, 2, RT_DENOISE_AOVS);
     rt_renderer_set_sample_base(second, 4);
     cr_assert_eq(rt_renderer_render(full, 8), RT_OK);
     cr_assert_eq(rt_renderer_render(first, 4), RT_OK);
@@ -296,7 +285,7 @@ Test(aov, parity_is_the_absolute_sample_index, .timeout = 60)
             }
         }
     }
-    rt_renderer *odd = make_renderer(&scene, 1, RT_DENOISE_AOVS);
+    rt_renderer *odd = test_renderer_make_aovs(&scene, 1, RT_DENOISE_AOVS);
     rt_renderer_set_sample_base(odd, 1);
     cr_assert_eq(rt_renderer_render(odd, 1), RT_OK);
     const double *sums = rt_renderer_sums(odd), *odd_sums = rt_renderer_aov_sums(odd, RT_AOV_HALF_ODD);
@@ -319,7 +308,7 @@ Test(aov, adaptive_halves_are_the_films_two_halves, .timeout = 60)
     scene.integrator.caustics = false;
     scene.integrator.target_error = 0.05;
     scene.integrator.min_spp = 16;
-    rt_renderer *r = make_renderer(&scene, 2, RT_DENOISE_AOVS);
+    rt_renderer *r = test_renderer_make_aovs(&scene, 2, RT_DENOISE_AOVS);
     while (!rt_renderer_done(r))
         cr_assert_eq(rt_renderer_render(r, 16), RT_OK);
     int n = 16 * 16;
@@ -341,8 +330,8 @@ Test(aov, a_render_without_aovs_is_unchanged_and_reset_keeps_the_request, .timeo
 {
     rt_scene scene;
     load_file(&scene, "scenes/cornell.json", 16, 16, 4);
-    rt_renderer *plain = make_renderer(&scene, 2, 0);
-    rt_renderer *with = make_renderer(&scene, 2, RT_DENOISE_AOVS);
+    rt_renderer *plain = test_renderer_make_aovs(&scene, 2, 0);
+    rt_renderer *with = test_renderer_make_aovs(&scene, 2, RT_DENOISE_AOVS);
     cr_assert_null(rt_renderer_aov_sums(plain, RT_AOV_ALBEDO));
     float dummy[3];
     cr_assert_not(rt_renderer_copy_aov(plain, RT_AOV_ALBEDO, dummy));
@@ -428,7 +417,7 @@ Test(aov, exr_holds_every_buffer_as_a_layer, .timeout = 60)
     rt_scene scene;
     load_file(&scene, "scenes/cornell.json", 40, 30, 4);
     int w = 40, h = 30, n = w * h;
-    rt_renderer *r = make_renderer(&scene, 2, RT_DENOISE_AOVS);
+    rt_renderer *r = test_renderer_make_aovs(&scene, 2, RT_DENOISE_AOVS);
     cr_assert_eq(rt_renderer_render(r, 4), RT_OK);
     float *rgb = malloc((size_t)n * 3 * sizeof *rgb), *owned;
     rt_renderer_copy_radiance(r, rgb);
@@ -501,14 +490,14 @@ Test(aov, a_reset_clears_the_buffers_it_keeps)
 {
     rt_scene scene;
     load_file(&scene, "scenes/cornell.json", W, H, 4);
-    rt_renderer *kept = make_renderer(&scene, 2, RT_DENOISE_AOVS);
+    rt_renderer *kept = test_renderer_make_aovs(&scene, 2, RT_DENOISE_AOVS);
     rt_renderer_render(kept, 4);
     rt_error err;
     scene.camera.fov *= 0.8;
     cr_assert_eq(rt_renderer_reset_view(kept, &err), RT_OK, "%s", err.message);
     cr_assert_eq(rt_renderer_aovs(kept), RT_DENOISE_AOVS);
     rt_renderer_render(kept, 2);
-    rt_renderer *fresh = make_renderer(&scene, 2, RT_DENOISE_AOVS);
+    rt_renderer *fresh = test_renderer_make_aovs(&scene, 2, RT_DENOISE_AOVS);
     rt_renderer_render(fresh, 2);
     float *a = malloc(sizeof *a * 3 * W * H), *b = malloc(sizeof *b * 3 * W * H);
     for (int aov = 0; aov < RT_AOV_COUNT; aov++) {

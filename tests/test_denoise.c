@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "core/rt.h"
+#include "reference/scene_setup.h"
 
 typedef struct synthetic {
     int width, height;
@@ -282,13 +283,9 @@ static void expect_mean_kept(const char *path, int width, int height, int spp)
 {
     rt_scene scene;
     rt_error err;
-    cr_assert_eq(rt_scene_load_file(&scene, path, &err), RT_OK, "%s", err.message);
-    scene.width = width;
-    scene.height = height;
+    test_scene_load(&scene, path, width, height);
     scene.integrator.spp = spp;
-    rt_renderer *r;
-    cr_assert_eq(rt_renderer_create(&scene, 2, &r, &err), RT_OK, "%s", err.message);
-    cr_assert_eq(rt_renderer_set_aovs(r, RT_DENOISE_AOVS, &err), RT_OK, "%s", err.message);
+    rt_renderer *r = test_renderer_make_aovs(&scene, 2, RT_DENOISE_AOVS);
     cr_assert_eq(rt_renderer_render(r, spp), RT_OK);
     size_t n = (size_t)width * (size_t)height;
     float *raw = malloc(3 * n * sizeof(float)), *den = malloc(3 * n * sizeof(float));
@@ -328,13 +325,8 @@ Test(denoise, renderer_without_features_is_refused)
 {
     rt_scene scene;
     rt_error err;
-    cr_assert_eq(rt_scene_load_file(&scene, "scenes/cornell.json", &err), RT_OK, "%s", err.message);
-    scene.width = 16;
-    scene.height = 16;
-    rt_renderer *r;
-    cr_assert_eq(rt_renderer_create(&scene, 1, &r, &err), RT_OK, "%s", err.message);
-    cr_assert_eq(rt_renderer_set_aovs(r, RT_AOV_BIT(RT_AOV_ALBEDO), &err), RT_OK, "%s",
-                 err.message);
+    test_scene_load(&scene, "scenes/cornell.json", 16, 16);
+    rt_renderer *r = test_renderer_make_aovs(&scene, 1, RT_AOV_BIT(RT_AOV_ALBEDO));
     cr_assert_eq(rt_renderer_render(r, 1), RT_OK);
     float out[16 * 16 * 3];
     cr_assert_eq(rt_renderer_denoise(r, NULL, out, &err), RT_ERR_INVALID);
@@ -349,12 +341,8 @@ Test(denoise, one_sample_render_is_kept)
 {
     rt_scene scene;
     rt_error err;
-    cr_assert_eq(rt_scene_load_file(&scene, "scenes/cornell.json", &err), RT_OK, "%s", err.message);
-    scene.width = 32;
-    scene.height = 32;
-    rt_renderer *r;
-    cr_assert_eq(rt_renderer_create(&scene, 1, &r, &err), RT_OK, "%s", err.message);
-    cr_assert_eq(rt_renderer_set_aovs(r, RT_DENOISE_AOVS, &err), RT_OK, "%s", err.message);
+    test_scene_load(&scene, "scenes/cornell.json", 32, 32);
+    rt_renderer *r = test_renderer_make_aovs(&scene, 1, RT_DENOISE_AOVS);
     cr_assert_eq(rt_renderer_render(r, 1), RT_OK);
     float raw[32 * 32 * 3], den[32 * 32 * 3];
     rt_renderer_copy_radiance(r, raw);

@@ -152,24 +152,27 @@ static void add_aovs(film *f, size_t p, const path_features *features, int half,
     film_add_half(f, p, half, L);
 }
 
-/* add_sample with feature buffers: the same samples, and what they add to
- * the buffers. Only a render that asked for albedo, normal or depth has
- * the integrator fill them (rt_renderer_set_aovs). */
-static bool add_sample_aovs(rt_renderer *r, int x, int y, const sphere_subset *spheres,
-                            splat_list *splats, work_counts *work)
+/* Adds sample n to pixel (x, y) (of both halves under adaptive sampling)
+ * and, when the render asked for feature buffers (rt_renderer_set_aovs),
+ * what it adds to them; false once the pixel needs no more. Without them
+ * the integrator is given no features to fill and no half is kept. */
+static bool add_sample(rt_renderer *r, int x, int y, const sphere_subset *spheres,
+                       splat_list *splats, work_counts *work)
 {
     film *f = &r->film;
     size_t p = (size_t)y * r->width + x;
     if (!film_pixel_active(f, p, (uint32_t)r->ctx.plan.samples_per_pixel))
         return false;
     uint32_t index = r->sample_base + film_next_index(f, p);
+    bool aovs = f->aovs.mask != 0;
     path_features pf; /* the integrator fills it */
     path_features *features = f->aovs.mask & FEATURE_AOVS ? &pf : NULL;
     if (!film_adaptive(f)) {
         sampler s = sample_numbers(r, x, y, index, 0);
         rt_vec3 L = trace_sample(r, x, y, &s, spheres, splats, features, work);
         film_add_sample(f, p, L);
-        add_aovs(f, p, features, film_half_of(f, index, 0), L);
+        if (aovs)
+            add_aovs(f, p, features, film_half_of(f, index, 0), L);
         work->samples++;
         return true;
     }
@@ -182,36 +185,8 @@ static bool add_sample_aovs(rt_renderer *r, int x, int y, const sphere_subset *s
         *(counts ? &work->samples : &work->deciding) += 1;
         if (counts && splats)
             film_splat_set_half(splats, splats_before, half);
-        if (counts)
+        if (counts && aovs)
             add_aovs(f, p, features, film_half_of(f, index, half), L[half]);
-    }
-    film_add_halves(f, p, L[0], L[1]);
-    return true;
-}
-
-/* Adds sample n to pixel (x, y) (of both halves under adaptive sampling);
- * false once the pixel needs no more. Without feature buffers: a render
- * without them runs this, as before they existed (the tile picks). */
-static bool add_sample(rt_renderer *r, int x, int y, const sphere_subset *spheres,
-                       splat_list *splats, work_counts *work)
-{
-    film *f = &r->film;
-    size_t p = (size_t)y * r->width + x;
-    if (!film_pixel_active(f, p, (uint32_t)r->ctx.plan.samples_per_pixel))
-        return false;
-    uint32_t index = r->sample_base + film_next_index(f, p);
-    if (!film_adaptive(f)) {
-        sampler s = sample_numbers(r, x, y, index, 0);
-        film_add_sample(f, p, trace_sample(r, x, y, &s, spheres, splats, NULL, work));
-        work->samples++;
-        return true;
-    }
-    rt_vec3 L[2];
-    for (int half = 0; half < 2; half++) {
-        bool counts = film_half_counts(f, p, half); /* else it only decides */
-        sampler s = sample_numbers(r, x, y, index, half);
-        L[half] = trace_sample(r, x, y, &s, spheres, counts ? splats : NULL, NULL, work);
-        *(counts ? &work->samples : &work->deciding) += 1;
     }
     film_add_halves(f, p, L[0], L[1]);
     return true;
@@ -227,20 +202,18 @@ static void render_tile_samples(rt_renderer *r, int x0, int y0, int x1, int y1, 
                                    ctx->camera_cached ? &ctx->camera_origin : NULL, x0, y0, x1, y1,
                                    visible)};
     const sphere_subset *spheres = subset.count >= 0 ? &subset : NULL;
-    bool (*add)(rt_renderer *, int, int, const sphere_subset *, splat_list *, work_counts *) =
-        r->film.aovs.mask ? add_sample_aovs : add_sample;
     if (splats) {
         /* Sample index by sample index, so that the tile's splats come in
          * index order; each pixel still gets its samples in order. */
         for (int k = 0; k < count; k++)
             for (int y = y0; y < y1; y++)
                 for (int x = x0; x < x1; x++)
-                    add(r, x, y, spheres, splats, work);
+                    add_sample(r, x, y, spheres, splats, work);
     } else {
         for (int y = y0; y < y1; y++)
             for (int x = x0; x < x1; x++)
                 for (int k = 0; k < count; k++)
-                    if (!add(r, x, y, spheres, NULL, work))
+                    if (!add_sample(r, x, y, spheres, NULL, work))
                         break;
     }
     film_store_rect(&r->film, x0, y0, x1, y1);

@@ -18,3 +18,12 @@ rt_renderer *test_renderer_make(const rt_scene *scene, int threads)
     cr_assert_eq(rt_renderer_create(scene, threads, &r, &err), RT_OK, "%s", err.message);
     return r;
 }
+
+rt_renderer *test_renderer_make_aovs(const rt_scene *scene, int threads, unsigned aovs)
+{
+    rt_renderer *r = test_renderer_make(scene, threads);
+    rt_error err;
+    cr_assert_eq(rt_renderer_set_aovs(r, aovs, &err), RT_OK, "%s", err.message);
+    cr_assert_eq(rt_renderer_aovs(r), aovs);
+    return r;
+}

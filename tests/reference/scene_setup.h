@@ -12,4 +12,7 @@ void test_scene_load(rt_scene *scene, const char *path, int width, int height);
 /* A renderer of scene on `threads` threads; asserts. */
 rt_renderer *test_renderer_make(const rt_scene *scene, int threads);
 
+/* The same with the feature buffers `aovs` (RT_AOV_BIT mask) requested; asserts. */
+rt_renderer *test_renderer_make_aovs(const rt_scene *scene, int threads, unsigned aovs);
+
 #endif
