@@ -16,7 +16,9 @@
  *   box      (a−b)²/4 / (box3(m)² + ε),   the value smoothed over 3×3 pixels
  *   ring8    (a−b)²/4 / (ring8(m)² + ε),  the 8 neighbours' mean (the core's)
  *   minhalf  (a−b)²/4 / (min(box3(a), box3(b))² + ε)
- *   core     rt_estimate_relmse (or rt_renderer_estimate_relmse with aov halves)
+ *   core     rt_estimate_relmse (ring8); with aov halves rt_renderer_estimate_relmse
+ *            with the render denoised as its stand-in, as `rt render` has it:
+ *            (a−b)²/4 / (max(ring8(m), denoised)² + ε)
  * and diagnostics:
  *   oracle   (a−b)²/4 / (ref² + ε): the numerator alone (1 if it is unbiased)
  *   ring24, ring48   the 24 and 48 neighbours' means (5×5, 7×7 rings)
@@ -196,7 +198,7 @@ static void measure_pair(rt_renderer *const r[2], const options *o, const image 
     for (size_t i = 0; i < n; i++)
         m[i] = 0.5f * (a[i] + b[i]);
     measure(ref, var, a, b, m, pt);
-    pt->core = rt_estimate_relmse(a, b, o->width, o->height, NULL);
+    pt->core = rt_estimate_relmse(a, b, NULL, o->width, o->height, NULL);
 }
 
 /* Two renders with seeds 1 and 2 are the halves, each at spp/2, rendered
@@ -303,7 +305,15 @@ static bool measure_render(rt_renderer *r, const options *o, const image *ref, c
         return false;
     rt_renderer_copy_radiance(r, m);
     measure(ref, var, a, b, m, pt);
-    pt->core = rt_renderer_estimate_relmse(r);
+    /* The core's estimate as `rt render` makes it: the render denoised is
+     * its stand-in for y (src/cli/progress.c). */
+    float *standin = malloc((size_t)o->width * o->height * 3 * sizeof *standin);
+    rt_error err;
+    bool denoised = standin && rt_renderer_denoise(r, &(rt_denoise_options){0}, standin, &err) == RT_OK;
+    pt->core = denoised ? rt_renderer_estimate_relmse(r, standin) : -1.0;
+    free(standin);
+    if (!denoised)
+        return false;
     if (!o->denoised)
         return true;
     /* a and b are free again: the denoised image and its error. */
@@ -316,8 +326,7 @@ static bool measure_render(rt_renderer *r, const options *o, const image *ref, c
 static bool run_aov_halves(rt_scene *scene, const options *o, const image *ref,
                            const image *var, point *pts, int *count)
 {
-    const unsigned halves = o->denoised ? RT_DENOISE_AOVS
-                                        : RT_AOV_BIT(RT_AOV_HALF_EVEN) | RT_AOV_BIT(RT_AOV_HALF_ODD);
+    const unsigned halves = RT_DENOISE_AOVS; /* the core's estimate denoises */
     size_t n = (size_t)o->width * o->height * 3;
     float *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b), *m = malloc(n * sizeof *m);
     rt_renderer *r = make_renderer(scene, 1, o->max_spp, o, halves);

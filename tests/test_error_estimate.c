@@ -47,7 +47,7 @@ Test(error_estimate, noise_free_image_is_exactly_zero)
     float a[W * H * 3], per_pixel[W * H];
     for (int i = 0; i < W * H * 3; i++)
         a[i] = (float)(i % 7) * 0.37f + (i % 3 == 0 ? 1e4f : 0.0f);
-    cr_assert_eq(rt_estimate_relmse(a, a, W, H, per_pixel), 0.0);
+    cr_assert_eq(rt_estimate_relmse(a, a, NULL, W, H, per_pixel), 0.0);
     for (int p = 0; p < W * H; p++)
         cr_assert_eq(per_pixel[p], 0.0f, "pixel %d", p);
 }
@@ -55,8 +55,8 @@ Test(error_estimate, noise_free_image_is_exactly_zero)
 Test(error_estimate, bad_arguments_give_minus_one)
 {
     float a[3] = {1, 2, 3};
-    cr_assert_eq(rt_estimate_relmse(NULL, a, 1, 1, NULL), -1.0);
-    cr_assert_eq(rt_estimate_relmse(a, a, 0, 1, NULL), -1.0);
+    cr_assert_eq(rt_estimate_relmse(NULL, a, NULL, 1, 1, NULL), -1.0);
+    cr_assert_eq(rt_estimate_relmse(a, a, NULL, 0, 1, NULL), -1.0);
 }
 
 /* Halves a = y + e_a, b = y + e_b with e ~ N(0, s²) independent: the pixel
@@ -78,7 +78,7 @@ Test(error_estimate, known_variance_is_recovered)
         b[i] = (float)(y + s * normal(&state));
     }
     double expected = 0.5 * s * s / (y * y + 1e-2);
-    double got = rt_estimate_relmse(a, b, W, H, NULL);
+    double got = rt_estimate_relmse(a, b, NULL, W, H, NULL);
     cr_assert(fabs(got / expected - 1.0) < 0.02, "estimated %g, expected %g", got, expected);
     free(a);
     free(b);
@@ -111,7 +111,7 @@ static double firefly_ratio(double q, int k, uint64_t seed)
         b[i] = (float)(sb / k);
     }
     double expected = (1.0 - q) / (q * 2.0 * k) / (1.0 + 1e-2);
-    double got = rt_estimate_relmse(a, b, W, H, NULL);
+    double got = rt_estimate_relmse(a, b, NULL, W, H, NULL);
     free(a);
     free(b);
     return got / expected;
@@ -132,6 +132,52 @@ Test(error_estimate, fireflies_do_not_hide_their_noise)
     }
 }
 
+/* Blocks of 8×8 pixels, bright (y = 10, a light) and dark (y = 0.05) in a
+ * checkerboard; each half is y + e with e ~ N(0, (0.1·y)²). A bright pixel
+ * on a block's edge has dark neighbours, so the neighbours' mean reads it
+ * too dark and the estimate high (measured 1.48× the truth over the
+ * image); with the true image as the `denoised` stand-in, the larger of
+ * the two is right at every bright pixel, and the dark pixels next to
+ * bright ones (whose neighbours read them too bright either way) pull the
+ * estimate low by their share of the truth: measured 0.906. Bounds: above
+ * 1.3, and [0.85, 0.95] (the noise of the mean over 64²×3 channels is
+ * 0.3 %). A
+ * stand-in that is nowhere brighter than the neighbours (all zero)
+ * changes nothing, bit for bit. */
+Test(error_estimate, denoised_standin_keeps_the_edges_of_lights)
+{
+    enum { W = 64, H = 64, B = 8 };
+    const size_t n = (size_t)W * H * 3;
+    float *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b), *y = malloc(n * sizeof *y);
+    float *zero = calloc(n, sizeof *zero);
+    cr_assert(a && b && y && zero);
+    uint64_t state = 4242;
+    double truth = 0.0;
+    for (int py = 0; py < H; py++)
+        for (int px = 0; px < W; px++)
+            for (int c = 0; c < 3; c++) {
+                size_t i = 3 * ((size_t)py * W + px) + c;
+                double v = ((px / B + py / B) & 1) ? 10.0 : 0.05, s = 0.1 * v;
+                y[i] = (float)v;
+                a[i] = (float)(v + s * normal(&state));
+                b[i] = (float)(v + s * normal(&state));
+                truth += 0.5 * s * s / (v * v + 1e-2);
+            }
+    truth /= (double)n;
+    double neighbours = rt_estimate_relmse(a, b, NULL, W, H, NULL) / truth;
+    double standin = rt_estimate_relmse(a, b, y, W, H, NULL) / truth;
+    cr_log_info("estimate/true: neighbours alone %.3f, with the true image %.3f", neighbours,
+                standin);
+    cr_expect_gt(neighbours, 1.3);
+    cr_expect(standin > 0.85 && standin < 0.95, "with the true image as stand-in: %.3f", standin);
+    cr_expect_eq(rt_estimate_relmse(a, b, zero, W, H, NULL),
+                 rt_estimate_relmse(a, b, NULL, W, H, NULL));
+    free(a);
+    free(b);
+    free(y);
+    free(zero);
+}
+
 /* ------------------------------------------------------------ real renders */
 
 #define HALVES (RT_AOV_BIT(RT_AOV_HALF_EVEN) | RT_AOV_BIT(RT_AOV_HALF_ODD))
@@ -144,14 +190,35 @@ static void load(rt_scene *scene, const char *path, int width, int height)
     scene->height = height;
 }
 
-static rt_renderer *render(const rt_scene *scene, int threads, int spp)
+static rt_renderer *render_aovs(const rt_scene *scene, int threads, int spp, unsigned aovs)
 {
     rt_renderer *r = NULL;
     rt_error err;
     cr_assert_eq(rt_renderer_create(scene, threads, &r, &err), RT_OK, "%s", err.message);
-    cr_assert_eq(rt_renderer_set_aovs(r, HALVES, &err), RT_OK, "%s", err.message);
+    cr_assert_eq(rt_renderer_set_aovs(r, aovs, &err), RT_OK, "%s", err.message);
     cr_assert_eq(rt_renderer_render(r, spp), RT_OK);
     return r;
+}
+
+static rt_renderer *render(const rt_scene *scene, int threads, int spp)
+{
+    return render_aovs(scene, threads, spp, HALVES);
+}
+
+/* The renderer's estimate with its own denoised image as the stand-in, as
+ * `rt render` makes it (src/cli/progress.c). */
+static double estimate_with_denoised(const rt_renderer *r)
+{
+    int width, height;
+    rt_renderer_size(r, &width, &height);
+    float *denoised = malloc(3 * (size_t)width * height * sizeof *denoised);
+    rt_error err;
+    cr_assert_not_null(denoised);
+    cr_assert_eq(rt_renderer_denoise(r, &(rt_denoise_options){0}, denoised, &err), RT_OK, "%s",
+                 err.message);
+    double estimate = rt_renderer_estimate_relmse(r, denoised);
+    free(denoised);
+    return estimate;
 }
 
 Test(error_estimate, needs_the_halves)
@@ -162,7 +229,7 @@ Test(error_estimate, needs_the_halves)
     rt_error err;
     cr_assert_eq(rt_renderer_create(&scene, 1, &r, &err), RT_OK, "%s", err.message);
     cr_assert_eq(rt_renderer_render(r, 2), RT_OK);
-    cr_expect_eq(rt_renderer_estimate_relmse(r), -1.0, "no halves asked for");
+    cr_expect_eq(rt_renderer_estimate_relmse(r, NULL), -1.0, "no halves asked for");
     rt_renderer_free(r);
     rt_scene_free(&scene);
 }
@@ -173,9 +240,9 @@ Test(error_estimate, one_sample_has_no_estimate)
     rt_scene scene;
     load(&scene, "scenes/cornell.json", 8, 8);
     rt_renderer *r = render(&scene, 1, 1);
-    cr_expect_eq(rt_renderer_estimate_relmse(r), -1.0);
+    cr_expect_eq(rt_renderer_estimate_relmse(r, NULL), -1.0);
     cr_assert_eq(rt_renderer_render(r, 1), RT_OK);
-    cr_expect_gt(rt_renderer_estimate_relmse(r), 0.0);
+    cr_expect_gt(rt_renderer_estimate_relmse(r, NULL), 0.0);
     rt_renderer_free(r);
     rt_scene_free(&scene);
 }
@@ -193,7 +260,7 @@ Test(error_estimate, noise_free_render_is_exactly_zero)
     scene.width = 12;
     scene.height = 8;
     rt_renderer *r = render(&scene, 2, 16);
-    cr_expect_eq(rt_renderer_estimate_relmse(r), 0.0);
+    cr_expect_eq(rt_renderer_estimate_relmse(r, NULL), 0.0);
     rt_renderer_free(r);
     rt_scene_free(&scene);
 }
@@ -206,10 +273,10 @@ Test(error_estimate, deterministic_for_any_thread_count)
     load(&scene, "scenes/cornell.json", 24, 16);
     rt_renderer *one = render(&scene, 1, 8), *two = render(&scene, 2, 8),
                 *four = render(&scene, 4, 8);
-    double e1 = rt_renderer_estimate_relmse(one);
+    double e1 = rt_renderer_estimate_relmse(one, NULL);
     cr_assert_gt(e1, 0.0);
-    cr_expect_eq(e1, rt_renderer_estimate_relmse(two));
-    cr_expect_eq(e1, rt_renderer_estimate_relmse(four));
+    cr_expect_eq(e1, rt_renderer_estimate_relmse(two, NULL));
+    cr_expect_eq(e1, rt_renderer_estimate_relmse(four, NULL));
     rt_renderer_free(one);
     rt_renderer_free(two);
     rt_renderer_free(four);
@@ -222,7 +289,8 @@ Test(error_estimate, deterministic_for_any_thread_count)
  * divided by the seeds' mean² + 1e-2 (the mean of SEEDS renders: nearly
  * the true value). The estimates are averaged over the same SEEDS renders.
  * Returns estimate / truth. */
-static double estimate_over_seeds(const char *path, int width, int height, int spp)
+static double estimate_over_seeds(const char *path, int width, int height, int spp,
+                                  bool denoised)
 {
     enum { SEEDS = 16 };
     const size_t n = (size_t)width * height * 3;
@@ -234,8 +302,8 @@ static double estimate_over_seeds(const char *path, int width, int height, int s
     double estimate = 0.0;
     for (int k = 0; k < SEEDS; k++) {
         scene.integrator.seed = 1000u + (uint32_t)k;
-        rt_renderer *r = render(&scene, 0, spp);
-        estimate += rt_renderer_estimate_relmse(r) / SEEDS;
+        rt_renderer *r = render_aovs(&scene, 0, spp, denoised ? RT_DENOISE_AOVS : HALVES);
+        estimate += (denoised ? estimate_with_denoised(r) : rt_renderer_estimate_relmse(r, NULL)) / SEEDS;
         rt_renderer_copy_radiance(r, rgb);
         for (size_t i = 0; i < n; i++) {
             sum[i] += rgb[i];
@@ -250,8 +318,9 @@ static double estimate_over_seeds(const char *path, int width, int height, int s
         spread += variance / (mean * mean + 1e-2);
     }
     spread /= (double)n;
-    cr_log_info("%s %d×%d at %d spp: estimated relMSE %.4e, the seeds' spread %.4e (ratio %.3f)",
-                path, width, height, spp, estimate, spread, estimate / spread);
+    cr_log_info("%s %d×%d at %d spp%s: estimated relMSE %.4e, the seeds' spread %.4e (ratio %.3f)",
+                path, width, height, spp, denoised ? " (denoised stand-in)" : "", estimate,
+                spread, estimate / spread);
     free(sum);
     free(sum2);
     free(rgb);
@@ -262,8 +331,17 @@ static double estimate_over_seeds(const char *path, int width, int height, int s
 static void expect_estimate_matches_seeds(const char *path, int width, int height, int spp,
                                           double lo, double hi)
 {
-    double ratio = estimate_over_seeds(path, width, height, spp);
+    double ratio = estimate_over_seeds(path, width, height, spp, false);
     cr_expect(ratio > lo && ratio < hi, "%s at %d spp: estimate / true relMSE %.3f (allowed %g..%g)",
+              path, spp, ratio, lo, hi);
+}
+
+static void expect_denoised_standin_matches_seeds(const char *path, int width, int height,
+                                                  int spp, double lo, double hi)
+{
+    double ratio = estimate_over_seeds(path, width, height, spp, true);
+    cr_expect(ratio > lo && ratio < hi,
+              "%s at %d spp, denoised stand-in: estimate / true relMSE %.3f (allowed %g..%g)",
               path, spp, ratio, lo, hi);
 }
 
@@ -283,6 +361,19 @@ Test(error_estimate, agrees_with_the_spread_of_seeds, .timeout = 300)
     expect_estimate_matches_seeds("scenes/cornell.json", 96, 72, 64, 0.7, 1.3);
     expect_estimate_matches_seeds("scenes/smallpt.json", 96, 72, 8, 0.7, 2.5);
     expect_estimate_matches_seeds("scenes/smallpt.json", 96, 72, 64, 0.7, 1.3);
+}
+
+/* With the render denoised as the stand-in for the true value (what `rt
+ * render` shows), the larger of it and the neighbours' mean: measured
+ * 1.745 on cornell at 8 spp (the neighbours alone 2.204 on the same seeds;
+ * the seeds' spread itself reads low there, see above) and 1.006 at 64
+ * spp (1.103); smallpt 1.141 and 0.898 (1.458, 1.002). Bounds [0.7, 2.0]
+ * at 8 spp, which the neighbours alone fail on cornell, and [0.7, 1.3] at
+ * 64. */
+Test(error_estimate, denoised_standin_agrees_with_the_spread_of_seeds, .timeout = 300)
+{
+    expect_denoised_standin_matches_seeds("scenes/cornell.json", 96, 72, 8, 0.7, 2.0);
+    expect_denoised_standin_matches_seeds("scenes/cornell.json", 96, 72, 64, 0.7, 1.3);
 }
 
 /* Where the stand-in for the true value is good (smooth diffuse shading,
@@ -395,4 +486,38 @@ Test(error_estimate_cli, target_relmse_stops_early, .timeout = 120)
     cr_expect_lt(estimate, 0.02, "%s", line);
     cr_expect_not_null(strstr(line, "reached"), "%s", line);
     cr_expect_null(strstr(line, "not reached"), "%s", line);
+}
+
+/* The estimate --stats prints is the core's with the render denoised as
+ * its stand-in: at --spp 7 the passes are 1, 2 and 4 samples, the stand-in
+ * is made at 7 (the first count ≥ 4), and the same render made here in one
+ * call (the same samples) gives the same number to the 5 digits printed;
+ * the neighbours alone give another. */
+Test(error_estimate_cli, stats_estimate_uses_the_denoised_standin, .timeout = 120)
+{
+    char out[] = "/tmp/rt-test-estimate-out-XXXXXX.pfm";
+    int fd = mkstemps(out, 4);
+    cr_assert_geq(fd, 0);
+    close(fd);
+    char err[4096];
+    int status = run_rt((const char *const[]){"render", "scenes/cornell.json", "-o", out,
+                                              "--width", "48", "--height", "36", "--spp", "7",
+                                              "--seed", "5", "--stats", "-q", NULL},
+                        err, sizeof err);
+    unlink(out);
+    cr_assert_eq(status, 0, "%s", err);
+    const char *line = strstr(err, "estimated relMSE: ");
+    double printed = 0.0;
+    cr_assert(line && sscanf(line, "estimated relMSE: %lf raw", &printed) == 1, "%s", err);
+
+    rt_scene scene;
+    load(&scene, "scenes/cornell.json", 48, 36);
+    scene.integrator.seed = 5;
+    rt_renderer *r = render_aovs(&scene, 0, 7, RT_DENOISE_AOVS);
+    double expected = estimate_with_denoised(r), neighbours = rt_renderer_estimate_relmse(r, NULL);
+    cr_expect(fabs(printed / expected - 1.0) < 1e-4, "printed %.6g, the core's %.6g", printed,
+              expected);
+    cr_expect(fabs(neighbours / expected - 1.0) > 1e-2, "the neighbours alone: %.6g", neighbours);
+    rt_renderer_free(r);
+    rt_scene_free(&scene);
 }

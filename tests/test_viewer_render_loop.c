@@ -385,12 +385,26 @@ Test(viewer_render_loop, denoise_jobs_follow_the_doubling_and_an_edit_discards_t
      * 2, 4 and the 6 of the stop, and the stop always takes one. */
     cr_expect(st.denoise_jobs >= 1 && st.denoise_jobs <= 3, "%d jobs", st.denoise_jobs);
     expect_fresh_radiance(rgba, &copy, 6);
-    /* The title's estimate is the renderer's own, taken after the last pass. */
+    /* The title's estimate is the renderer's own, taken after the last pass,
+     * with the newest denoised picture published by then as its stand-in
+     * (which one depends on the threads' timing: the status says; the
+     * identity denoiser's picture is the radiance at that count). */
     rt_renderer *fresh;
     cr_assert_eq(rt_renderer_create(&copy, 1, &fresh, &err), RT_OK, "%s", err.message);
     cr_assert_eq(rt_renderer_set_aovs(fresh, RT_DENOISE_AOVS, &err), RT_OK, "%s", err.message);
-    rt_renderer_render(fresh, 6);
-    cr_expect_eq(st.relmse, rt_renderer_estimate_relmse(fresh), "%g", st.relmse);
+    int standin_spp = st.relmse_standin_spp;
+    cr_assert(standin_spp >= 0 && standin_spp < 6, "stand-in at %d spp", standin_spp);
+    float *standin = NULL;
+    if (standin_spp > 0) {
+        standin = malloc(3 * (size_t)copy.width * copy.height * sizeof *standin);
+        cr_assert_not_null(standin);
+        rt_renderer_render(fresh, standin_spp);
+        rt_renderer_copy_radiance(fresh, standin);
+    }
+    rt_renderer_render(fresh, 6 - standin_spp);
+    cr_expect_eq(st.relmse, rt_renderer_estimate_relmse(fresh, standin), "%g (stand-in at %d spp)",
+                 st.relmse, standin_spp);
+    free(standin);
     cr_expect_gt(st.relmse, 0.0, "6 spp of cornell are noisy");
     rt_renderer_free(fresh);
 

@@ -209,8 +209,11 @@ static rt_status render_passes(rt_renderer *renderer, const rt_render_plan *plan
             pthread_mutex_unlock(&ri->lock);
         }
         done += count;
-        if (!estimate_update(estimate, renderer))
+        rt_error err;
+        if (!estimate_update(estimate, renderer, &err)) {
+            fprintf(stderr, "rt: error estimate: %s\n", err.message);
             return RT_ERR_NOMEM;
+        }
         if (progress)
             progress_show(stderr, done, total, now_seconds() - start, o->scene.time_budget,
                           estimate, false);
@@ -406,6 +409,7 @@ static int render_and_write(const render_options *o, rt_image_format format,
             estimate_print_stats(stderr, &estimate);
         }
     }
+    estimate_free(&estimate);
     rt_renderer_free(renderer);
     rt_scene_free(&scene);
     return code;

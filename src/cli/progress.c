@@ -1,6 +1,9 @@
 /* progress.c — `rt render`'s progress line and error estimate (progress.h).
  * The raw estimate is the core's (rt_renderer_estimate_relmse: the halves'
- * (a−b)²/4 over the 8 neighbours' mean² + 1e-2); the denoised one is the
+ * (a−b)²/4 over y² + 1e-2, y's stand-in the larger of the 8 neighbours'
+ * mean and the render denoised, anew each time the samples per pixel
+ * double, so that the denoiser's share of the time falls as the render
+ * goes on); the denoised one is the
  * denoiser's own error estimate (rt_denoise_options.error) over the
  * denoised value² + 1e-2 (not reliable, 0.57–675× the truth on cornell and
  * smallpt: bench/README.md "Error estimate"). */
@@ -11,12 +14,43 @@
 
 #define RELMSE_EPSILON 1e-2 /* as the core's and the benchmarks' relMSE */
 
+/* Below this many samples per pixel the raw estimate's stand-in is the
+ * neighbours' mean alone: the denoiser's halves have a sample or two. */
+#define STANDIN_MIN_SPP 4
+
 unsigned estimate_aovs(bool progress, bool stats, double target, bool denoise)
 {
-    unsigned halves = RT_AOV_BIT(RT_AOV_HALF_EVEN) | RT_AOV_BIT(RT_AOV_HALF_ODD);
-    if (denoise)
-        return RT_DENOISE_AOVS;
-    return progress || stats || target > 0.0 ? halves : 0u;
+    /* The estimate's stand-in is the denoised image: the denoiser's features too. */
+    return progress || stats || target > 0.0 || denoise ? RT_DENOISE_AOVS : 0u;
+}
+
+void estimate_free(render_estimate *e)
+{
+    free(e->standin);
+    e->standin = NULL;
+}
+
+/* The stand-in buffer, allocated on first use. */
+static float *standin_buffer(render_estimate *e, const rt_renderer *renderer, rt_error *err)
+{
+    if (!e->standin) {
+        int width, height;
+        rt_renderer_size(renderer, &width, &height);
+        e->standin = malloc(3 * (size_t)width * (size_t)height * sizeof *e->standin);
+        if (!e->standin)
+            snprintf(err->message, sizeof err->message, "out of memory for the error estimate");
+    }
+    return e->standin;
+}
+
+/* Samples per pixel on average (adaptive renders differ per pixel). */
+static int mean_spp(const rt_renderer *renderer)
+{
+    rt_render_stats st;
+    rt_renderer_stats_get(renderer, &st);
+    int width, height;
+    rt_renderer_size(renderer, &width, &height);
+    return (int)(st.samples_total / ((uint64_t)width * (uint64_t)height));
 }
 
 double estimate_denoised_relmse(const float *rgb, const float *error, int width, int height)
@@ -43,23 +77,13 @@ bool estimate_denoise(render_estimate *e, const rt_renderer *renderer, float *ou
     rt_denoise_options options = {.threads = 0, .error = error};
     bool ok = rt_renderer_denoise(renderer, &options, out, err) == RT_OK;
     double denoised = ok ? estimate_denoised_relmse(out, error, width, height) : -1.0;
+    if (ok && e->wanted)
+        e->raw = rt_renderer_estimate_relmse(renderer, out);
     /* The per-pixel estimates are unbiased for each candidate, so their mean
      * can come out below zero by chance; the raw image's estimate stands in
      * then, so that --target-relmse never stops on a negative number. */
     e->denoised = !ok ? -1.0 : denoised >= 0.0 ? denoised : e->raw;
     free(error);
-    return ok;
-}
-
-/* Denoises the renderer's image only to learn its error. */
-static bool update_denoised(render_estimate *e, const rt_renderer *renderer)
-{
-    int width, height;
-    rt_renderer_size(renderer, &width, &height);
-    float *out = malloc(3 * (size_t)width * (size_t)height * sizeof *out);
-    rt_error err;
-    bool ok = out && estimate_denoise(e, renderer, out, &err);
-    free(out);
     return ok;
 }
 
@@ -77,13 +101,30 @@ void estimate_print_stats(FILE *out, const render_estimate *e)
     fputc('\n', out);
 }
 
-bool estimate_update(render_estimate *e, const rt_renderer *renderer)
+bool estimate_update(render_estimate *e, const rt_renderer *renderer, rt_error *err)
 {
     if (!e->wanted)
         return true;
-    e->raw = rt_renderer_estimate_relmse(renderer);
-    if (e->denoise && e->target > 0.0 && e->raw >= 0.0)
-        return update_denoised(e, renderer);
+    e->raw = rt_renderer_estimate_relmse(renderer, e->standin);
+    if (e->raw < 0.0)
+        return true; /* a pixel has an empty half: nothing to estimate or denoise yet */
+    int spp = mean_spp(renderer);
+    bool target_denoised = e->denoise && e->target > 0.0;
+    if (!target_denoised && (spp < STANDIN_MIN_SPP || spp < 2 * e->standin_spp))
+        return true;
+    /* The denoised image is the raw estimate's stand-in from now on. */
+    float *out = standin_buffer(e, renderer, err);
+    if (!out)
+        return false;
+    if (target_denoised) {
+        if (!estimate_denoise(e, renderer, out, err))
+            return false;
+    } else {
+        if (rt_renderer_denoise(renderer, &(rt_denoise_options){0}, out, err) != RT_OK)
+            return false;
+        e->raw = rt_renderer_estimate_relmse(renderer, out);
+    }
+    e->standin_spp = spp;
     return true;
 }
 

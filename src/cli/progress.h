@@ -17,6 +17,11 @@ typedef struct render_estimate {
     double target;   /* --target-relmse, 0: none */
     double raw;      /* the raw image's estimated relMSE, −1 until known */
     double denoised; /* the denoised image's, −1 until known */
+    /* The raw estimate's stand-in for the true image (rt_renderer_estimate_relmse's
+     * `denoised`): the render denoised at standin_spp samples per pixel, NULL
+     * until then; owned, estimate_free frees it. */
+    float *standin;
+    int standin_spp;
 } render_estimate;
 
 /* The feature buffers a render must ask for (rt_renderer_set_aovs) to
@@ -24,8 +29,13 @@ typedef struct render_estimate {
 unsigned estimate_aovs(bool progress, bool stats, double target, bool denoise);
 
 /* Re-estimates the raw image's relMSE (and the denoised one's when the
- * target is the denoised image's). False if the denoiser failed. */
-bool estimate_update(render_estimate *e, const rt_renderer *renderer);
+ * target is the denoised image's), denoising anew for the stand-in each
+ * time the samples per pixel have doubled. False (err says why) if the
+ * denoiser failed or memory ran out. */
+bool estimate_update(render_estimate *e, const rt_renderer *renderer, rt_error *err);
+
+/* Frees what the estimate holds. */
+void estimate_free(render_estimate *e);
 
 /* True once the target is reached (never without a target). */
 bool estimate_reached(const render_estimate *e);
@@ -41,8 +51,8 @@ double estimate_eta(const render_estimate *e, double elapsed);
 double estimate_denoised_relmse(const float *rgb, const float *error, int width, int height);
 
 /* The renderer's image denoised into out (width×height×3), its error
- * estimate kept in e->denoised; false (err says why) if the denoiser
- * failed. */
+ * estimate kept in e->denoised and the raw estimate made again with out as
+ * its stand-in; false (err says why) if the denoiser failed. */
 bool estimate_denoise(render_estimate *e, const rt_renderer *renderer, float *out, rt_error *err);
 
 /* --stats' line: the final estimated relMSE, raw and denoised. */

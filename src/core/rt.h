@@ -756,15 +756,19 @@ rt_status rt_renderer_denoise(const rt_renderer *renderer, const rt_denoise_opti
 /* The relative mean squared error of an image estimated from its two
  * independent halves a and b (README "Error estimate"): per pixel, the
  * variance of the mean (a+b)/2 is estimated by (a−b)²/4, divided by the
- * squared value plus 1e-2 as in the benchmarks' relMSE; the image's is the
- * mean over pixels and channels. per_pixel (may be NULL) gets each pixel's.
+ * squared value plus 1e-2 as in the benchmarks' relMSE, the value's
+ * stand-in being its 8 neighbours' mean, or the larger of that and the
+ * pixel's value in `denoised` (the same render denoised, rt_renderer_denoise,
+ * at this or an earlier sample count; may be NULL); the image's is the mean
+ * over pixels and channels. per_pixel (may be NULL) gets each pixel's.
  * A noise-free image (a = b) gives exactly 0. */
-double rt_estimate_relmse(const float *half_a, const float *half_b, int width, int height,
-                          float *per_pixel);
+double rt_estimate_relmse(const float *half_a, const float *half_b, const float *denoised,
+                          int width, int height, float *per_pixel);
 
 /* The renderer's estimated relMSE from its halves (RT_AOV_HALF_EVEN and
- * _ODD requested), or −1 without them. Not during a render. */
-double rt_renderer_estimate_relmse(const rt_renderer *renderer);
+ * _ODD requested), or −1 without them; `denoised` as above (may be NULL).
+ * Not during a render. */
+double rt_renderer_estimate_relmse(const rt_renderer *renderer, const float *denoised);
 
 /* ---------------------------------------------------------------- images */
 

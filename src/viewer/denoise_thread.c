@@ -279,3 +279,18 @@ bool denoise_thread_take(denoise_thread *t, float *rgba, denoise_result *result,
     pthread_mutex_unlock(&t->result_lock);
     return take;
 }
+
+bool denoise_thread_copy_rgb(denoise_thread *t, uint64_t generation, float *rgb, uint64_t *seen,
+                             int *spp)
+{
+    if (pthread_mutex_trylock(&t->result_lock) != 0)
+        return false;
+    bool copy = t->result.serial > *seen && t->result.generation == generation;
+    if (copy) {
+        memcpy(rgb, t->published, 3 * (size_t)t->width * (size_t)t->height * sizeof *rgb);
+        *seen = t->result.serial;
+        *spp = t->result.spp;
+    }
+    pthread_mutex_unlock(&t->result_lock);
+    return copy;
+}

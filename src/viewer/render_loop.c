@@ -47,6 +47,11 @@ struct render_loop {
     int pass_count;
     uint64_t samples_seen; /* samples_total of the accumulation after the last pass */
     int threads;
+    /* The error estimate's stand-in for the true image: the newest denoised
+     * picture of edit standin_generation, made at standin_spp (0: none). */
+    float *standin;
+    uint64_t standin_seen, standin_generation;
+    int standin_spp;
 
     /* Guarded by lock. */
     bool quit, paused, edit_pending, in_pass;
@@ -154,6 +159,7 @@ static void start_accumulation(render_loop *l, uint64_t generation, reset_kind k
     l->status.mrays_per_second = 0.0;
     l->status.accumulate_seconds = 0.0;
     l->status.relmse = -1.0;
+    l->status.relmse_standin_spp = 0;
     l->aovs_applied = applied;
     denoise_schedule_restart(&l->schedule, generation);
     if (kind == RESET_ALL) {
@@ -171,9 +177,27 @@ static void start_accumulation(render_loop *l, uint64_t generation, reset_kind k
     pthread_mutex_unlock(&l->display_lock);
 }
 
+/* Render thread: the newest denoised picture of edit `generation` (copied
+ * without waiting), or NULL while it has none; the error estimate then
+ * takes the neighbours alone for the true image (README "Error estimate"). */
+static const float *estimate_standin(render_loop *l, denoise_thread *t, uint64_t generation)
+{
+    if (!l->standin)
+        l->standin = malloc(3 * (size_t)l->scene.width * (size_t)l->scene.height * sizeof *l->standin);
+    int spp;
+    if (l->standin && denoise_thread_copy_rgb(t, generation, l->standin, &l->standin_seen, &spp)) {
+        l->standin_generation = generation;
+        l->standin_spp = spp;
+    }
+    return l->standin && l->standin_spp > 0 && l->standin_generation == generation ? l->standin
+                                                                                  : NULL;
+}
+
 /* Render thread, lock held on entry and exit: one full pass. */
 static void refine(render_loop *l)
 {
+    denoise_thread *denoiser = l->denoiser;
+    uint64_t generation = l->status.generation;
     int count = l->pass_count;
     if (count > l->status.spp_target - l->status.spp)
         count = l->status.spp_target - l->status.spp;
@@ -190,8 +214,9 @@ static void refine(render_loop *l)
     rt_renderer_stats_get(l->renderer, &stats);
     bool done = rt_renderer_done(l->renderer);
     /* Between passes: the halves are not being written now. */
+    const float *standin = denoiser ? estimate_standin(l, denoiser, generation) : NULL;
     double relmse = (l->aovs_applied & RENDER_LOOP_ESTIMATE_AOVS) == RENDER_LOOP_ESTIMATE_AOVS
-                        ? rt_renderer_estimate_relmse(l->renderer)
+                        ? rt_renderer_estimate_relmse(l->renderer, standin)
                         : -1.0;
     if (status == RT_OK && seconds < PASS_SECONDS_GROW && l->pass_count < PASS_COUNT_MAX)
         l->pass_count *= 2;
@@ -205,6 +230,7 @@ static void refine(render_loop *l)
     l->status.spp = stats.spp_min;
     l->status.done = done;
     l->status.relmse = relmse;
+    l->status.relmse_standin_spp = standin ? l->standin_spp : 0;
     l->status.accumulate_seconds = stats.seconds;
     l->status.mrays_per_second =
         stats.seconds > 0.0 ? (double)stats.rays_total / stats.seconds * 1e-6 : 0.0;
@@ -327,6 +353,7 @@ rt_status render_loop_start(rt_scene *scene, int threads, unsigned aovs,
     l->threads = threads;
     l->aovs_wanted = aovs;
     l->status.relmse = -1.0;
+    l->status.relmse_standin_spp = 0;
     l->camera = l->scene.camera;
     light_handles_list(&l->scene, l->lights);
     l->edit_pending = true; /* generation 0: the scene as loaded */
@@ -359,6 +386,7 @@ void render_loop_stop(render_loop *l)
     pthread_mutex_unlock(&l->lock);
     pthread_join(l->thread, NULL);
     denoise_thread_stop(l->denoiser);
+    free(l->standin);
     rt_renderer_free(l->renderer);
     rt_scene_free(&l->scene);
     pthread_cond_destroy(&l->changed);

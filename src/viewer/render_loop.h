@@ -44,6 +44,8 @@ typedef struct render_loop_status {
                                   bounds the objects' motion over it) */
     double full_reset_seconds;
     double relmse;             /* estimated from the halves after the last pass; < 0: none */
+    int relmse_standin_spp;    /* its stand-in for the true image: the denoised picture made
+                                  at this many spp, 0: the neighbours' mean alone */
     bool denoising;            /* a denoise job is due, runs or waits */
     int denoise_jobs;          /* jobs taken since the start */
 } render_loop_status;

@@ -24,14 +24,23 @@
  *   the mean of the 8 neighbours, the pixel excluded: 1.13–1.51;
  *   the smaller of the halves' 3×3 means: 1.16–1.62;
  *   wider rings of neighbours (24, 48): no better (1.16–1.36);
- *   max(8 neighbours' mean, min(a, b)): 1.02–1.32 here, but 0.87–0.93
- *     on bunny and smallpt at every count (too low: the max keeps only the
- *     low side of the neighbours' error), so not taken.
+ *   the 8 neighbours of an outlier-cut image, rescaled to keep each 33×33
+ *     box's energy: no better (1.12–1.51);
+ *   the denoised image D (rt_renderer_denoise): 1.03–1.29, and 0.90–1.01
+ *     on smallpt and bunny, but 4.2 → 1.6 on materials (4–128 spp);
+ *   max(8 neighbours' mean, D): 0.93–1.04 here, 0.78–0.88 on smallpt and
+ *     bunny, 2.9 → 1.08 on materials: the one taken when D is given.
  * The neighbours' mean is independent of the pixel's own samples, so a
- * firefly cannot hide itself; it errs high (rarely low) where the
- * neighbours are darker than the pixel or miss the rare paths that carry
- * its mean: at the edges of lights, at highlights and caustics, so that
- * --target-relmse renders longer rather than stopping early.
+ * firefly cannot hide itself; it errs low where the neighbours are darker
+ * than the pixel (the edge of a light) or miss the rare paths that carry
+ * its mean (caustics, highlights), and the estimate then reads high. The
+ * denoiser keeps edges that its features show and returns cut fireflies'
+ * energy to their region, but cuts a pixel's own rare bright paths (a
+ * highlight smaller than a pixel); each stand-in errs low where the other
+ * does not, so their larger is taken. It reads a little low where both are
+ * right (the max of two noisy values is biased up). D may come from an
+ * earlier, smaller sample count of the same render: it is a stand-in for
+ * y, which does not change as samples are added.
  * bench/README.md "Error estimate" has the numbers on cornell, smallpt,
  * bunny and materials from 4 to 1024 spp. */
 #include <math.h>
@@ -95,7 +104,20 @@ static double neighbours_value(const halves *h, int x, int y, int c)
     return count ? sum / count : pixel_value(h, (size_t)y * h->width + x, c);
 }
 
-static double estimate(const halves *h, float *per_pixel)
+/* y's stand-in: the neighbours' mean, or the larger of it and the
+ * denoised value (see the top). */
+static double standin(const halves *h, const float *denoised, int x, int y, int c)
+{
+    double s = neighbours_value(h, x, y, c);
+    if (denoised) {
+        double d = denoised[3 * ((size_t)y * h->width + x) + c];
+        if (d > s)
+            s = d;
+    }
+    return s;
+}
+
+static double estimate(const halves *h, const float *denoised, float *per_pixel)
 {
     double total = 0.0;
     for (int y = 0; y < h->height; y++)
@@ -104,7 +126,7 @@ static double estimate(const halves *h, float *per_pixel)
             double weight = variance_weight(h, p), pixel = 0.0;
             for (int c = 0; c < 3; c++) {
                 double d = half_value(h, 0, p, c) - half_value(h, 1, p, c);
-                double s = neighbours_value(h, x, y, c);
+                double s = standin(h, denoised, x, y, c);
                 pixel += weight * d * d / (s * s + RELMSE_EPSILON);
             }
             total += pixel;
@@ -114,16 +136,16 @@ static double estimate(const halves *h, float *per_pixel)
     return total / (3.0 * (double)h->width * h->height);
 }
 
-double rt_estimate_relmse(const float *half_a, const float *half_b, int width, int height,
-                          float *per_pixel)
+double rt_estimate_relmse(const float *half_a, const float *half_b, const float *denoised,
+                          int width, int height, float *per_pixel)
 {
     if (!half_a || !half_b || width <= 0 || height <= 0)
         return -1.0;
     halves h = {width, height, {half_a, half_b}, {NULL, NULL}, {NULL, NULL}};
-    return estimate(&h, per_pixel);
+    return estimate(&h, denoised, per_pixel);
 }
 
-double rt_renderer_estimate_relmse(const rt_renderer *renderer)
+double rt_renderer_estimate_relmse(const rt_renderer *renderer, const float *denoised)
 {
     halves h = {0, 0, {NULL, NULL},
                 {rt_renderer_aov_sums(renderer, RT_AOV_HALF_EVEN),
@@ -138,5 +160,5 @@ double rt_renderer_estimate_relmse(const rt_renderer *renderer)
     for (size_t p = 0, n = (size_t)h.width * h.height; p < n; p++)
         if (h.counts[0][p] == 0 || h.counts[1][p] == 0)
             return -1.0;
-    return estimate(&h, NULL);
+    return estimate(&h, denoised, NULL);
 }
