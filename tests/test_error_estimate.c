@@ -458,21 +458,31 @@ Test(error_estimate_cli, bad_target_relmse_exits_2)
     cr_expect_neq(access(out, F_OK), 0);
 }
 
-/* A loose target stops the render long before its cap, and --stats says
- * the estimate it stopped at is below the target. */
-Test(error_estimate_cli, target_relmse_stops_early, .timeout = 120)
+/* Renders scenes/cornell.json with `options` (NULL-ended) into a scratch
+ * PFM, removed afterwards; rt's stderr into err. */
+static int render_cornell(const char *const *options, char *err, size_t size)
 {
     char out[] = "/tmp/rt-test-estimate-out-XXXXXX.pfm";
     int fd = mkstemps(out, 4);
     cr_assert_geq(fd, 0);
     close(fd);
-    char err[4096];
-    int status = run_rt((const char *const[]){"render", "scenes/cornell.json", "-o", out,
-                                              "--width", "32", "--height", "24", "--spp",
-                                              "4096", "--target-relmse", "0.02", "--stats",
-                                              NULL},
-                        err, sizeof err);
+    const char *args[24] = {"render", "scenes/cornell.json", "-o", out};
+    for (int i = 0; options[i] && i < 19; i++)
+        args[4 + i] = options[i];
+    int status = run_rt(args, err, size);
     unlink(out);
+    return status;
+}
+
+/* A loose target stops the render long before its cap, and --stats says
+ * the estimate it stopped at is below the target. */
+Test(error_estimate_cli, target_relmse_stops_early, .timeout = 120)
+{
+    char err[4096];
+    int status = render_cornell((const char *const[]){"--width", "32", "--height", "24", "--spp",
+                                                      "4096", "--target-relmse", "0.02",
+                                                      "--stats", NULL},
+                                err, sizeof err);
     cr_assert_eq(status, 0, "%s", err);
     const char *stats = strstr(err, "stats: 32×24, ");
     const char *line = strstr(err, "estimated relMSE: ");
@@ -495,16 +505,10 @@ Test(error_estimate_cli, target_relmse_stops_early, .timeout = 120)
  * the neighbours alone give another. */
 Test(error_estimate_cli, stats_estimate_uses_the_denoised_standin, .timeout = 120)
 {
-    char out[] = "/tmp/rt-test-estimate-out-XXXXXX.pfm";
-    int fd = mkstemps(out, 4);
-    cr_assert_geq(fd, 0);
-    close(fd);
     char err[4096];
-    int status = run_rt((const char *const[]){"render", "scenes/cornell.json", "-o", out,
-                                              "--width", "48", "--height", "36", "--spp", "7",
-                                              "--seed", "5", "--stats", "-q", NULL},
-                        err, sizeof err);
-    unlink(out);
+    int status = render_cornell((const char *const[]){"--width", "48", "--height", "36", "--spp",
+                                                      "7", "--seed", "5", "--stats", "-q", NULL},
+                                err, sizeof err);
     cr_assert_eq(status, 0, "%s", err);
     const char *line = strstr(err, "estimated relMSE: ");
     double printed = 0.0;
