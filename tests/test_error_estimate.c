@@ -136,21 +136,19 @@ Test(error_estimate, fireflies_do_not_hide_their_noise)
  * checkerboard; each half is y + e with e ~ N(0, (0.1·y)²). A bright pixel
  * on a block's edge has dark neighbours, so the neighbours' mean reads it
  * too dark and the estimate high (measured 1.48× the truth over the
- * image); with the true image as the `denoised` stand-in, the larger of
- * the two is right at every bright pixel, and the dark pixels next to
- * bright ones (whose neighbours read them too bright either way) pull the
- * estimate low by their share of the truth: measured 0.906. Bounds: above
- * 1.3, and [0.85, 0.95] (the noise of the mean over 64²×3 channels is
- * 0.3 %). A
- * stand-in that is nowhere brighter than the neighbours (all zero)
- * changes nothing, bit for bit. */
+ * image), and a dark one next to bright blocks too bright. With the true
+ * image as the `denoised` stand-in, the larger of the two is right at the
+ * bright pixels, and at the dark ones the neighbours are brighter than the
+ * denoised value by far more than their noise, so the denoised value is
+ * taken: measured 0.977 (taking the larger everywhere: 0.906). Bounds:
+ * above 1.3, and [0.94, 1.01] (the noise of the mean over 64²×3 channels is
+ * 0.3 %). */
 Test(error_estimate, denoised_standin_keeps_the_edges_of_lights)
 {
     enum { W = 64, H = 64, B = 8 };
     const size_t n = (size_t)W * H * 3;
     float *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b), *y = malloc(n * sizeof *y);
-    float *zero = calloc(n, sizeof *zero);
-    cr_assert(a && b && y && zero);
+    cr_assert(a && b && y);
     uint64_t state = 4242;
     double truth = 0.0;
     for (int py = 0; py < H; py++)
@@ -169,13 +167,10 @@ Test(error_estimate, denoised_standin_keeps_the_edges_of_lights)
     cr_log_info("estimate/true: neighbours alone %.3f, with the true image %.3f", neighbours,
                 standin);
     cr_expect_gt(neighbours, 1.3);
-    cr_expect(standin > 0.85 && standin < 0.95, "with the true image as stand-in: %.3f", standin);
-    cr_expect_eq(rt_estimate_relmse(a, b, zero, W, H, NULL),
-                 rt_estimate_relmse(a, b, NULL, W, H, NULL));
+    cr_expect(standin > 0.94 && standin < 1.01, "with the true image as stand-in: %.3f", standin);
     free(a);
     free(b);
     free(y);
-    free(zero);
 }
 
 /* ------------------------------------------------------------ real renders */
@@ -364,11 +359,10 @@ Test(error_estimate, agrees_with_the_spread_of_seeds, .timeout = 300)
 }
 
 /* With the render denoised as the stand-in for the true value (what `rt
- * render` shows), the larger of it and the neighbours' mean: measured
- * 1.745 on cornell at 8 spp (the neighbours alone 2.204 on the same seeds;
- * the seeds' spread itself reads low there, see above) and 1.006 at 64
- * spp (1.103); smallpt 1.141 and 0.898 (1.458, 1.002). Bounds [0.7, 2.0]
- * at 8 spp, which the neighbours alone fail on cornell, and [0.7, 1.3] at
+ * render` shows: error_estimate.c standin): measured 1.892 on cornell at 8
+ * spp (the neighbours alone 2.204 on the same seeds; the seeds' spread
+ * itself reads low there, see above) and 1.077 at 64 spp (1.103). Bounds
+ * [0.7, 2.0] at 8 spp, which the neighbours alone fail, and [0.7, 1.3] at
  * 64. */
 Test(error_estimate, denoised_standin_agrees_with_the_spread_of_seeds, .timeout = 300)
 {

@@ -757,10 +757,12 @@ rt_status rt_renderer_denoise(const rt_renderer *renderer, const rt_denoise_opti
  * independent halves a and b (README "Error estimate"): per pixel, the
  * variance of the mean (a+b)/2 is estimated by (a−b)²/4, divided by the
  * squared value plus 1e-2 as in the benchmarks' relMSE, the value's
- * stand-in being its 8 neighbours' mean, or the larger of that and the
- * pixel's value in `denoised` (the same render denoised, rt_renderer_denoise,
- * at this or an earlier sample count; may be NULL); the image's is the mean
- * over pixels and channels. per_pixel (may be NULL) gets each pixel's.
+ * stand-in being its 8 neighbours' mean or, given `denoised` (the same
+ * render denoised, rt_renderer_denoise, at this or an earlier sample count;
+ * may be NULL), the larger of that and the pixel's denoised value, or the
+ * denoised value where the neighbours are brighter beyond their noise
+ * (src/core/film/error_estimate.c says why); the image's is the mean over
+ * pixels and channels. per_pixel (may be NULL) gets each pixel's.
  * A noise-free image (a = b) gives exactly 0. */
 double rt_estimate_relmse(const float *half_a, const float *half_b, const float *denoised,
                           int width, int height, float *per_pixel);

@@ -12,24 +12,28 @@
  * both the same so estimated and measured values compare).
  *
  * The true y is unknown, and the stand-in decides the estimate at low
- * sample counts (bench/bench_estimate.c measured them on cornell, 128²,
- * even/odd halves, 4–64 spp, estimate/true; with the reference's own value
- * as y the estimate reads 0.99–1.01, so the numerator is unbiased):
+ * sample counts (bench/bench_estimate.c measured them, estimate/true, on
+ * cornell 128², even/odd halves, 4–1024 spp; with the reference's own
+ * value as y the estimate reads 0.99–1.07, so the numerator is unbiased):
  *   m², the pixel's own value: E[m²] = y² + Var(m), and a firefly divides
- *     its own noise by itself: 0.20–0.43;
+ *     its own noise by itself: 0.20–0.91;
  *   a·b = m² − (a−b)²/4, unbiased for y² but near 0 where one half caught
- *     the firefly and the other did not: 0.31–0.57 (40–100× high on
+ *     the firefly and the other did not: 0.31–0.95 (40–100× high on
  *     synthetic sparse pixels);
- *   the 3×3 mean of m, the pixel included: 0.37–0.90;
- *   the mean of the 8 neighbours, the pixel excluded: 1.13–1.51;
- *   the smaller of the halves' 3×3 means: 1.16–1.62;
- *   wider rings of neighbours (24, 48): no better (1.16–1.36);
+ *   the 3×3 mean of m, the pixel included: 0.37–1.05;
+ *   the mean of the 8 neighbours, the pixel excluded: 1.02–1.51 (and
+ *     4.9 → 1.22 on materials 96×72);
+ *   the smaller of the halves' 3×3 means: 1.04–1.62;
+ *   wider rings of neighbours (24, 48): no better (1.04–1.36);
  *   the 8 neighbours of an outlier-cut image, rescaled to keep each 33×33
- *     box's energy: no better (1.12–1.51);
- *   the denoised image D (rt_renderer_denoise): 1.03–1.29, and 0.90–1.01
- *     on smallpt and bunny, but 4.2 → 1.6 on materials (4–128 spp);
- *   max(8 neighbours' mean, D): 0.93–1.04 here, 0.78–0.88 on smallpt and
- *     bunny, 2.9 → 1.08 on materials: the one taken when D is given.
+ *     box's energy: no better (1.04–1.51, to 256 spp);
+ *   the denoised image D (rt_renderer_denoise) alone: 0.98–1.29, 0.90–1.01
+ *     on smallpt and bunny, but 4.2 → 1.1 on materials;
+ *   the larger of the neighbours' mean and D: 0.93–1.04, but 0.78–0.90 on
+ *     smallpt and bunny and 0.66 on materials at 660×560, 512 spp;
+ *   the same, but D where the neighbours are brighter than D by more than
+ *     3 standard deviations of their mean: 0.97–1.08, smallpt 0.87–0.95,
+ *     bunny 0.81–1.01, materials 3.0 → 0.96: the one taken when D is given.
  * The neighbours' mean is independent of the pixel's own samples, so a
  * firefly cannot hide itself; it errs low where the neighbours are darker
  * than the pixel (the edge of a light) or miss the rare paths that carry
@@ -37,10 +41,13 @@
  * denoiser keeps edges that its features show and returns cut fireflies'
  * energy to their region, but cuts a pixel's own rare bright paths (a
  * highlight smaller than a pixel); each stand-in errs low where the other
- * does not, so their larger is taken. It reads a little low where both are
- * right (the max of two noisy values is biased up). D may come from an
- * earlier, smaller sample count of the same render: it is a stand-in for
- * y, which does not change as samples are added.
+ * does not, so their larger is taken, except where the neighbours are
+ * surely brighter: the pixel is then darker than its surroundings (beside
+ * a light or a highlight), which the denoiser sees and the neighbours do
+ * not. The larger of two noisy values is biased up, so the estimate reads a
+ * little low where both are right. D may come from an earlier, smaller
+ * sample count of the same render: it stands in for y, which does not
+ * change as samples are added.
  * bench/README.md "Error estimate" has the numbers on cornell, smallpt,
  * bunny and materials from 4 to 1024 spp. */
 #include <math.h>
@@ -89,29 +96,42 @@ static double variance_weight(const halves *h, size_t p)
 
 /* The mean value of the pixel's 8 neighbours inside the image, without the
  * pixel itself: a stand-in for y that is independent of the pixel's own
- * samples (see the top). */
-static double neighbours_value(const halves *h, int x, int y, int c)
+ * samples (see the top); *variance gets the variance of that mean, from
+ * each neighbour's halves. */
+static double neighbours_value(const halves *h, int x, int y, int c, double *variance)
 {
-    double sum = 0.0;
+    double sum = 0.0, var = 0.0;
     int count = 0;
     for (int yy = y > 0 ? y - 1 : 0; yy <= y + 1 && yy < h->height; yy++)
         for (int xx = x > 0 ? x - 1 : 0; xx <= x + 1 && xx < h->width; xx++)
             if (xx != x || yy != y) {
-                sum += pixel_value(h, (size_t)yy * h->width + xx, c);
+                size_t q = (size_t)yy * h->width + xx;
+                double d = half_value(h, 0, q, c) - half_value(h, 1, q, c);
+                sum += pixel_value(h, q, c);
+                var += variance_weight(h, q) * d * d;
                 count++;
             }
+    *variance = count ? var / ((double)count * count) : 0.0;
     /* A 1×1 image has no neighbours: its own value it is. */
     return count ? sum / count : pixel_value(h, (size_t)y * h->width + x, c);
 }
 
-/* y's stand-in: the neighbours' mean, or the larger of it and the
- * denoised value (see the top). */
+/* How many standard deviations of their mean the neighbours must be above
+ * the denoised value to be taken for brighter surroundings, not noise. */
+#define NEIGHBOURS_ABOVE_NOISE 3.0
+
+/* y's stand-in: the neighbours' mean, or with a denoised image the larger
+ * of the two, unless the neighbours are brighter than the denoised value
+ * beyond their noise: then the pixel is darker than its surroundings (next
+ * to a light or a highlight) and the denoised value is taken (see the top). */
 static double standin(const halves *h, const float *denoised, int x, int y, int c)
 {
-    double s = neighbours_value(h, x, y, c);
+    double variance;
+    double s = neighbours_value(h, x, y, c, &variance);
     if (denoised) {
         double d = denoised[3 * ((size_t)y * h->width + x) + c];
-        if (d > s)
+        double above = s - d;
+        if (above < 0.0 || above * above > NEIGHBOURS_ABOVE_NOISE * NEIGHBOURS_ABOVE_NOISE * variance)
             s = d;
     }
     return s;
