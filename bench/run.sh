@@ -180,16 +180,21 @@ fi
 if part estimate; then
     ESTIMATE_MAX_SPP=${ESTIMATE_MAX_SPP:-256}
     mkdir -p "$OUT/estimate" bench/refs
-    # name, scene, size, reference spp (ESTIMATE_REF_SPP overrides it): the
-    # reduced sizes of bench/README.md "Error estimate", whose NAME_small
-    # references its "Denoising" runs use too; materials is firefly-bound,
-    # so its reference has twice the samples.
-    for spec in "cornell scenes/cornell.json 128x128 4096" "smallpt scenes/smallpt.json 128x96 4096" \
-                "bunny scenes/bunny.json 96x96 4096" "materials scenes/materials.json 96x72 8192"; do
-        read -r name scene size ref_spp <<< "$spec"
+    # name, reference, scene, size, reference spp (ESTIMATE_REF_SPP
+    # overrides it): the reduced sizes of bench/README.md "Error estimate",
+    # whose NAME_small references its "Denoising" runs use too; materials is
+    # firefly-bound, so its reference has twice the samples; and materials
+    # at its own 660×560, where its highlights cover pixels (its reference
+    # takes about 11 CPU minutes).
+    for spec in "cornell cornell_small scenes/cornell.json 128x128 4096" \
+                "smallpt smallpt_small scenes/smallpt.json 128x96 4096" \
+                "bunny bunny_small scenes/bunny.json 96x96 4096" \
+                "materials materials_small scenes/materials.json 96x72 8192" \
+                "materials_660x560 materials_660x560 scenes/materials.json 660x560 1024"; do
+        read -r name ref_name scene size ref_spp <<< "$spec"
         ref_spp=${ESTIMATE_REF_SPP:-$ref_spp}
-        ref=bench/refs/${name}_small
-        ensure_ref "${name}_small" "$scene" "$size" "$ref_spp"
+        ref=bench/refs/$ref_name
+        ensure_ref "$ref_name" "$scene" "$size" "$ref_spp"
         echo
         echo "== estimate: $name at $size, the even/odd halves' estimate against the truth up to $ESTIMATE_MAX_SPP spp"
         "$BUILD/bench/bench_estimate" "$scene" --ref "$ref.pfm" --size "$size" \

@@ -759,9 +759,9 @@ rt_status rt_renderer_denoise(const rt_renderer *renderer, const rt_denoise_opti
  * squared value plus 1e-2 as in the benchmarks' relMSE, the value's
  * stand-in being its 8 neighbours' mean or, given `denoised` (the same
  * render denoised, rt_renderer_denoise, at this or an earlier sample count;
- * may be NULL), the larger of that and the pixel's denoised value, or the
- * denoised value where the neighbours are brighter beyond their noise
- * (src/core/film/error_estimate.c says why); the image's is the mean over
+ * may be NULL), the pixel's denoised value, or the neighbours' mean where
+ * the denoiser cut the pixel's own rare bright paths and the neighbours saw
+ * them (src/core/film/error_estimate.c says when and why); the image's is the mean over
  * pixels and channels. per_pixel (may be NULL) gets each pixel's.
  * A noise-free image (a = b) gives exactly 0. */
 double rt_estimate_relmse(const float *half_a, const float *half_b, const float *denoised,

@@ -30,27 +30,34 @@
  *   the denoised image D (rt_renderer_denoise) alone: 0.98–1.29, 0.90–1.01
  *     on smallpt and bunny, but 4.2 → 1.1 on materials;
  *   the larger of the neighbours' mean and D: 0.93–1.04, but 0.78–0.90 on
- *     smallpt and bunny and 0.66 on materials at 660×560, 512 spp;
+ *     smallpt and bunny, and on materials at 660×560 1.02 at 4 spp falling
+ *     to 0.77 at 128 (the larger of two noisy values is biased up);
  *   the same, but D where the neighbours are brighter than D by more than
  *     3 standard deviations of their mean: 0.97–1.08, smallpt 0.87–0.95,
- *     bunny 0.81–1.01, materials 3.0 → 0.96: the one taken when D is given.
+ *     bunny 0.81–1.01, materials 96×72 3.0 → 0.96, 660×560 1.05 → 0.67 at
+ *     512 spp (reading low: --target-relmse would stop early);
+ *   D, but the neighbours' mean where the pixel's own value is over 2D and
+ *     the neighbours are above D by one to three of their standard
+ *     deviations: 1.03–1.17, smallpt 0.91–0.95, bunny 0.87–1.01, materials
+ *     96×72 3.8 → 1.12 (4–256 spp), 660×560 1.19 → 0.89 (4–128): the one
+ *     taken when D is given (it errs high rather than low).
  * The neighbours' mean is independent of the pixel's own samples, so a
  * firefly cannot hide itself; it errs low where the neighbours are darker
  * than the pixel (the edge of a light) or miss the rare paths that carry
  * its mean (caustics, highlights), and the estimate then reads high. The
- * denoiser keeps edges that its features show and returns cut fireflies'
- * energy to their region, but cuts a pixel's own rare bright paths (a
- * highlight smaller than a pixel); each stand-in errs low where the other
- * does not, so their larger is taken, except where the neighbours are
- * surely brighter: the pixel is then darker than its surroundings (beside
- * a light or a highlight), which the denoiser sees and the neighbours do
- * not. The larger of two noisy values is biased up, so the estimate reads a
- * little low where both are right. D may come from an earlier, smaller
- * sample count of the same render: it stands in for y, which does not
- * change as samples are added.
+ * denoiser keeps the edges its features show and returns cut fireflies'
+ * energy to their region, so D is the better stand-in, except where it cut
+ * a pixel's own rare bright paths (a highlight smaller than a pixel): there
+ * the neighbours, when they are brighter (they saw such paths too) but not
+ * so much brighter that the pixel must be darker than its surroundings.
+ * Taking the larger of the two everywhere reads low as samples grow (the
+ * larger of two noisy values is biased up). D may come from an earlier,
+ * smaller sample count of the same render: it stands in for y, which does
+ * not change as samples are added.
  * bench/README.md "Error estimate" has the numbers on cornell, smallpt,
  * bunny and materials from 4 to 1024 spp. */
 #include <math.h>
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -116,25 +123,24 @@ static double neighbours_value(const halves *h, int x, int y, int c, double *var
     return count ? sum / count : pixel_value(h, (size_t)y * h->width + x, c);
 }
 
-/* How many standard deviations of their mean the neighbours must be above
- * the denoised value to be taken for brighter surroundings, not noise. */
-#define NEIGHBOURS_ABOVE_NOISE 3.0
-
-/* y's stand-in: the neighbours' mean, or with a denoised image the larger
- * of the two, unless the neighbours are brighter than the denoised value
- * beyond their noise: then the pixel is darker than its surroundings (next
- * to a light or a highlight) and the denoised value is taken (see the top). */
+/* y's stand-in: the neighbours' mean without a denoised image; with one,
+ * the denoised value D, unless the denoiser took most of the pixel's own
+ * value away (m > 2D: it cut rare bright paths there, perhaps a highlight
+ * smaller than a pixel) and the neighbours are brighter than D by more than
+ * one standard deviation of their mean (they saw such paths too) but by
+ * less than three (more, and the pixel is darker than its surroundings:
+ * beside a light or a highlight); then the neighbours' mean (see the top). */
 static double standin(const halves *h, const float *denoised, int x, int y, int c)
 {
     double variance;
     double s = neighbours_value(h, x, y, c, &variance);
-    if (denoised) {
-        double d = denoised[3 * ((size_t)y * h->width + x) + c];
-        double above = s - d;
-        if (above < 0.0 || above * above > NEIGHBOURS_ABOVE_NOISE * NEIGHBOURS_ABOVE_NOISE * variance)
-            s = d;
-    }
-    return s;
+    if (!denoised)
+        return s;
+    size_t p = (size_t)y * h->width + x;
+    double d = denoised[3 * p + c], above = s - d;
+    bool cut = pixel_value(h, p, c) > 2.0 * d;
+    bool brighter = above > 0.0 && above * above > variance && above * above < 9.0 * variance;
+    return cut && brighter ? s : d;
 }
 
 static double estimate(const halves *h, const float *denoised, float *per_pixel)
