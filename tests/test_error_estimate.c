@@ -137,10 +137,9 @@ Test(error_estimate, fireflies_do_not_hide_their_noise)
  * on a block's edge has dark neighbours, so the neighbours' mean reads it
  * too dark and the estimate high (measured 1.48× the truth over the
  * image), and a dark one next to bright blocks too bright. With the true
- * image as the `denoised` stand-in, the larger of the two is right at the
- * bright pixels, and at the dark ones the neighbours are brighter than the
- * denoised value by far more than their noise, so the denoised value is
- * taken: measured 0.985 (taking the larger everywhere: 0.906). Bounds:
+ * image as the `denoised` stand-in, the stand-in is the true value except
+ * where a pixel's own value is over twice it (none here): measured 0.985
+ * (taking the larger of the two everywhere, an earlier rule: 0.906). Bounds:
  * above 1.3, and [0.94, 1.01] (the noise of the mean over 64²×3 channels is
  * 0.3 %). */
 Test(error_estimate, denoised_standin_keeps_the_edges_of_lights)
