@@ -256,9 +256,9 @@ static double luminance(const float *rgb)
  * true relMSE per channel, less the reference's noise as for the raw image;
  * of the luminance (the reference's luminance variance taken at its upper
  * bound, channels fully correlated); and the estimate `rt render` shows
- * (src/cli/progress.c estimate_denoised_relmse: the denoiser's estimated
- * squared error of the luminance over the denoised luminance² + ε, the raw
- * estimate when that mean is negative). */
+ * (src/cli/progress.c estimate_denoised_relmse: rt_denoised_relmse, the
+ * denoiser's estimated squared error of the luminance over the 8
+ * neighbours' denoised luminance² + ε; the raw estimate when negative). */
 static bool measure_denoised(rt_renderer *r, const image *ref, const image *var, float *out,
                              float *error, point *pt)
 {
@@ -269,7 +269,7 @@ static bool measure_denoised(rt_renderer *r, const image *ref, const image *var,
         return false;
     }
     size_t pixels = (size_t)ref->width * ref->height;
-    double truth = 0, floor = 0, lum = 0, lum_floor = 0, estimate = 0;
+    double truth = 0, floor = 0, lum = 0, lum_floor = 0;
     for (size_t p = 0; p < pixels; p++) {
         double sd = 0.0;
         for (int c = 0; c < 3; c++) {
@@ -283,12 +283,10 @@ static bool measure_denoised(rt_renderer *r, const image *ref, const image *var,
         double ly = luminance(&ref->rgb[3 * p]), le = luminance(&out[3 * p]) - ly;
         lum += le * le / (ly * ly + REL_EPSILON);
         lum_floor += sd * sd / (ly * ly + REL_EPSILON);
-        double ld = luminance(&out[3 * p]);
-        estimate += error[p] / (ld * ld + REL_EPSILON);
     }
     pt->dn_truth = (truth - floor) / (3.0 * pixels);
     pt->dn_truth_lum = (lum - lum_floor) / pixels;
-    pt->dn_estimate = estimate / pixels;
+    pt->dn_estimate = rt_denoised_relmse(out, error, ref->width, ref->height);
     pt->dn_shown = pt->dn_estimate >= 0.0 ? pt->dn_estimate : pt->core;
     return true;
 }

@@ -21,13 +21,7 @@ unsigned estimate_aovs(bool progress, bool stats, double target, bool denoise)
 
 double estimate_denoised_relmse(const float *rgb, const float *error, int width, int height)
 {
-    size_t n = (size_t)width * (size_t)height;
-    double total = 0.0;
-    for (size_t p = 0; p < n; p++) {
-        double y = 0.2126 * rgb[3 * p] + 0.7152 * rgb[3 * p + 1] + 0.0722 * rgb[3 * p + 2];
-        total += error[p] / (y * y + RELMSE_EPSILON);
-    }
-    return n ? total / (double)n : -1.0;
+    return rt_denoised_relmse(rgb, error, width, height);
 }
 
 bool estimate_denoise(render_estimate *e, const rt_renderer *renderer, float *out, rt_error *err)

@@ -727,9 +727,10 @@ typedef struct rt_denoise_options {
     rt_write_cancelled_fn cancelled; /* asked now and then: true stops (RT_ERR_CANCELLED); may be NULL */
     void *context;
     float *error;                    /* may be NULL: the estimated squared error of each
-                                        denoised pixel's luminance (width×height); an
-                                        unbiased estimate, so a pixel's may be negative:
-                                        average it over a region or the image */
+                                        denoised pixel's luminance (width×height), ≥ 0 and
+                                        at most about the raw image's; noisy per pixel:
+                                        average it over a region or the image
+                                        (rt_denoised_relmse) */
 } rt_denoise_options;
 
 /* Feature-guided regression (NFOR, Bitterli et al. 2016) of the input into
@@ -750,6 +751,13 @@ rt_status rt_denoise(const rt_denoise_input *input, const rt_denoise_options *op
      RT_AOV_BIT(RT_AOV_HALF_EVEN) | RT_AOV_BIT(RT_AOV_HALF_ODD))
 rt_status rt_renderer_denoise(const rt_renderer *renderer, const rt_denoise_options *options,
                               float *out, rt_error *err);
+
+/* The denoised image's relMSE estimated from rt_denoise's per-pixel error
+ * (options->error) and the denoised image rgb (width×height×3): per pixel,
+ * the error over m² + 1e-2 with m the mean luminance of its 8 neighbours,
+ * averaged over the image (README "Error estimate"); −1 for a NULL buffer
+ * or an empty size. */
+double rt_denoised_relmse(const float *rgb, const float *error, int width, int height);
 
 /* ---------------------------------------------------------------- error estimate */
 

@@ -33,7 +33,8 @@
  *     its values never saw (phase_error), on the luminance, box-filtered
  *     over a 5×5 window; each pixel takes the candidate of least estimated error, and
  *     the choice is box-filtered 5×5 so that the blend has no seams. The
- *     chosen error is options->error.
+ *     shares' mix of the chosen candidates' errors, each bounded by the raw
+ *     image's (candidate_error), is options->error.
  *  6. a low-frequency energy correction gives what the filter moved
  *     back within 16 pixels and keeps the image's sum exactly
  *     (phase_energy_*).
@@ -553,6 +554,29 @@ static void phase_select(void *arg, int y)
     }
 }
 
+/* The error options->error reports for candidate k at p (README "Error
+ * estimate"). The selection's 5×5 box error of a filtered candidate stands
+ * for it, but bounded: at least 0 (the box mean of unbiased terms can come
+ * out negative by chance, and the image's mean with it) and at most the raw
+ * image's error there, the larger of its box error and the pixel's own
+ * (a − b)²/4 — the raw image is a candidate, so a selection that works
+ * never does much worse, and a box holding one pixel where the candidate
+ * extrapolated wildly (a pixel that did not choose it) no longer carries
+ * its error to the 24 others (on smallpt at 16 spp 15 pixels held 58 % of
+ * the old estimate). The raw candidate reports the pixel's own (a − b)²/4,
+ * not the box's: the raw value is the pixel's own. On the cut halves (the
+ * colour the candidates are made from). */
+static float candidate_error(const denoise_job *j, size_t p, int k)
+{
+    float la = luminance(&j->half[0][3 * p]), lb = luminance(&j->half[1][3 * p]);
+    float own = 0.25f * (la - lb) * (la - lb);
+    if (k == RAW_CANDIDATE)
+        return own;
+    const float *e = &j->error[p * CANDIDATES];
+    float bound = fmaxf(e[RAW_CANDIDATE], own);
+    return fmaxf(0.0f, fminf(e[k], bound));
+}
+
 static void phase_output(void *arg, int y)
 {
     denoise_job *j = arg;
@@ -577,11 +601,11 @@ static void phase_output(void *arg, int y)
             candidate_color(j, p, k, c);
             for (int ch = 0; ch < 3; ch++)
                 rgb[ch] += share * c[ch];
-            err += share * j->error[p * CANDIDATES + (size_t)k];
+            err += share * candidate_error(j, p, k);
         }
         memcpy(&j->out[3 * p], rgb, sizeof rgb);
         if (j->out_error)
-            j->out_error[p] = err; /* unbiased, so not clamped: a region's mean is what holds */
+            j->out_error[p] = err;
     }
 }
 

@@ -1,0 +1,47 @@
+/* denoised_relmse.c — rt_denoised_relmse: the denoised image's relMSE from
+ * the denoiser's per-pixel error (rt_denoise_options.error). */
+#include <stddef.h>
+
+#include "../rt.h"
+
+#define RELMSE_EPSILON 1e-2 /* as the raw estimate's and the benchmarks' relMSE */
+
+static double luminance(const float *rgb)
+{
+    return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2];
+}
+
+/* The mean luminance of the (up to) 8 neighbours of (x, y), without the
+ * pixel itself: where the denoiser kept a firefly (both halves saw the rare
+ * path, so nothing was cut) the pixel's own value is far above the true one
+ * and would divide its error away (materials at 16 spp: a pixel of value 12
+ * against 1.9); the neighbours are what the raw estimate uses too
+ * (error_estimate.c). On bunny 96² at 4–256 spp the estimate / true with
+ * the pixel's own value 1.04–2.48, with the neighbours' 0.60–1.37. */
+static double neighbours_luminance(const float *rgb, int width, int height, int x, int y)
+{
+    double sum = 0.0;
+    int count = 0;
+    for (int dy = -1; dy <= 1; dy++)
+        for (int dx = -1; dx <= 1; dx++) {
+            int qx = x + dx, qy = y + dy;
+            if ((dx == 0 && dy == 0) || qx < 0 || qy < 0 || qx >= width || qy >= height)
+                continue;
+            sum += luminance(&rgb[3 * ((size_t)qy * (size_t)width + (size_t)qx)]);
+            count++;
+        }
+    return count ? sum / count : luminance(&rgb[3 * ((size_t)y * (size_t)width + (size_t)x)]);
+}
+
+double rt_denoised_relmse(const float *rgb, const float *error, int width, int height)
+{
+    if (!rgb || !error || width <= 0 || height <= 0)
+        return -1.0;
+    double total = 0.0;
+    for (int y = 0; y < height; y++)
+        for (int x = 0; x < width; x++) {
+            double m = neighbours_luminance(rgb, width, height, x, y);
+            total += error[(size_t)y * (size_t)width + (size_t)x] / (m * m + RELMSE_EPSILON);
+        }
+    return total / ((double)width * (double)height);
+}
