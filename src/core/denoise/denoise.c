@@ -33,8 +33,9 @@
  *     its values never saw (phase_error), on the luminance, box-filtered
  *     over a 5×5 window; each pixel takes the candidate of least estimated error, and
  *     the choice is box-filtered 5×5 so that the blend has no seams. The
- *     shares' mix of the chosen candidates' errors, each bounded by the raw
- *     image's (candidate_error), is options->error.
+ *     shares' mix of the chosen candidates' reported errors (report_term:
+ *     against the uncut halves, the shared bias counted whole), each bounded
+ *     by the raw image's (candidate_error), is options->error.
  *  6. a low-frequency energy correction gives what the filter moved
  *     back within 16 pixels and keeps the image's sum exactly
  *     (phase_energy_*).
@@ -77,7 +78,10 @@ static const float BANDWIDTHS[] = {0.5f, 1.0f, 2.0f};
  * at 16/64 spp relMSE 8.64e-3/3.22e-3 → 8.37e-3/2.95e-3 (7×7: 6.6e-3 at 16 spp but 7.4e-3 at
  * 64, so not further). */
 #define CHOICE_RADIUS 2
-#define ERROR_TERMS CANDIDATES
+/* Per candidate, the selection's error term (phase_error) and the one
+ * options->error reports. */
+#define ERROR_TERMS (2 * CANDIDATES)
+#define REPORT_TERM CANDIDATES
 #define ENERGY_RADIUS 16
 #define OUTLIER_RADIUS 2
 /* 6 σ. Without the cut → 4 σ: smallpt 128×96 at 16 spp 5.7× → 8.3× less relMSE than raw
@@ -112,9 +116,9 @@ typedef struct denoise_job {
     float *distance2[2]; /* per centre: the second pass's distances on guide h */
     float *beta2;       /* per centre: 2 × DENOISE_BETA */
     float *filtered;    /* per pixel: ALL_FILTERS × RGB */
-    float *error_raw;   /* per pixel: ERROR_TERMS, one per candidate */
+    float *error_raw;   /* per pixel: ERROR_TERMS, two per candidate */
     float *error_rows;  /* per pixel: ERROR_TERMS summed along the row */
-    float *error;       /* per pixel: CANDIDATES, box-filtered */
+    float *error;       /* per pixel: ERROR_TERMS, box-filtered */
     uint8_t *choice;    /* per pixel: the least-error candidate */
     float *out, *out_error;
 } denoise_job;
@@ -488,6 +492,29 @@ static void candidate_color(const denoise_job *j, size_t p, int k, float *rgb)
         rgb[c] = 0.5f * (a[c] + b[c]);
 }
 
+/* The squared error of a candidate's value (F_a + F_b)/2 that options->error
+ * reports (README "Error estimate"), from its filtered halves F_a, F_b and
+ * the halves a, b as rendered (before the outlier cut: the cut's own bias,
+ * which every candidate shares with the cut halves, is part of the error).
+ * F_a sees b only through its weights, so with a and b independent
+ *     E[(F_a − b)²] = MSE(F_a) + Var(b),  Var(b) = Var(a) ≈ (a − b)²/2,
+ *     MSE((F_a + F_b)/2) = MSE(F_a) − Var(F_a)/2,  Var(F_a)/2 ≈ (F_a − F_b)²/4
+ * (their noise is nearly independent; a bias they share cancels in F_a −
+ * F_b). The selection's term (phase_error) counts a shared bias half and
+ * compares with the cut halves, which serves choosing (every candidate is
+ * compared alike) but reads 0.14–0.24× the truth on materials. */
+static float report_term(float fa, float fb, float a, float b)
+{
+    return 0.5f * ((fa - b) * (fa - b) + (fb - a) * (fb - a)) - 0.5f * (a - b) * (a - b) -
+           0.25f * (fa - fb) * (fa - fb);
+}
+
+/* The error terms in use: the report terms only when options->error is asked for. */
+static int error_terms(const denoise_job *j)
+{
+    return j->out_error ? ERROR_TERMS : CANDIDATES;
+}
+
 static void phase_error(void *arg, int y)
 {
     denoise_job *j = arg;
@@ -496,6 +523,7 @@ static void phase_error(void *arg, int y)
         float v = j->var_lum[p];
         float *e = &j->error_raw[p * ERROR_TERMS];
         float la = luminance(&j->half[0][3 * p]), lb = luminance(&j->half[1][3 * p]);
+        float ra = j->lum[3 * p], rb = j->lum[3 * p + 1]; /* the halves before the cut */
         for (int k = 0; k < RAW_CANDIDATE; k++) {
             float fa = luminance(candidate_half(j, p, k, 0));
             float fb = luminance(candidate_half(j, p, k, 1));
@@ -504,8 +532,12 @@ static void phase_error(void *arg, int y)
              * through its weights), Var(b) = 2 Var(c). The mean of the two
              * halves has about half their error (their noise is independent). */
             e[k] = 0.25f * ((fa - lb) * (fa - lb) + (fb - la) * (fb - la)) - v;
+            if (j->out_error)
+                e[REPORT_TERM + k] = report_term(fa, fb, ra, rb);
         }
         e[RAW_CANDIDATE] = v;
+        if (j->out_error)
+            e[REPORT_TERM + RAW_CANDIDATE] = 0.25f * (ra - rb) * (ra - rb);
     }
 }
 
@@ -514,13 +546,14 @@ static void phase_error(void *arg, int y)
 static void phase_error_rows(void *arg, int y)
 {
     denoise_job *j = arg;
+    const int terms = error_terms(j);
     for (int x = 0; x < j->w; x++) {
         float sum[ERROR_TERMS] = {0};
         for (int qx = x - ERROR_RADIUS; qx <= x + ERROR_RADIUS; qx++) {
             if (qx < 0 || qx >= j->w)
                 continue;
             const float *e = &j->error_raw[pixel_index(j, qx, y) * ERROR_TERMS];
-            for (int k = 0; k < ERROR_TERMS; k++)
+            for (int k = 0; k < terms; k++)
                 sum[k] += e[k];
         }
         memcpy(&j->error_rows[pixel_index(j, x, y) * ERROR_TERMS], sum, sizeof sum);
@@ -532,11 +565,12 @@ static void phase_select(void *arg, int y)
     denoise_job *j = arg;
     int y0 = y - ERROR_RADIUS < 0 ? 0 : y - ERROR_RADIUS;
     int y1 = y + ERROR_RADIUS >= j->h ? j->h - 1 : y + ERROR_RADIUS;
+    const int terms = error_terms(j);
     for (int x = 0; x < j->w; x++) {
         float sum[ERROR_TERMS] = {0};
         for (int qy = y0; qy <= y1; qy++) {
             const float *e = &j->error_rows[pixel_index(j, x, qy) * ERROR_TERMS];
-            for (int k = 0; k < ERROR_TERMS; k++)
+            for (int k = 0; k < terms; k++)
                 sum[k] += e[k];
         }
         int x0 = x - ERROR_RADIUS < 0 ? 0 : x - ERROR_RADIUS;
@@ -544,35 +578,34 @@ static void phase_select(void *arg, int y)
         float n = (float)((x1 - x0 + 1) * (y1 - y0 + 1));
         size_t p = pixel_index(j, x, y);
         int best = 0;
-        float *err = &j->error[p * CANDIDATES];
-        for (int k = 0; k < CANDIDATES; k++) {
+        float *err = &j->error[p * ERROR_TERMS];
+        for (int k = 0; k < terms; k++)
             err[k] = sum[k] / n;
+        for (int k = 0; k < CANDIDATES; k++)
             if (err[k] < err[best])
                 best = k;
-        }
         j->choice[p] = (uint8_t)best;
     }
 }
 
-/* The error options->error reports for candidate k at p (README "Error
- * estimate"). The selection's 5×5 box error of a filtered candidate stands
- * for it, but bounded: at least 0 (the box mean of unbiased terms can come
- * out negative by chance, and the image's mean with it) and at most the raw
- * image's error there, the larger of its box error and the pixel's own
- * (a − b)²/4 — the raw image is a candidate, so a selection that works
- * never does much worse, and a box holding one pixel where the candidate
- * extrapolated wildly (a pixel that did not choose it) no longer carries
- * its error to the 24 others (on smallpt at 16 spp 15 pixels held 58 % of
- * the old estimate). The raw candidate reports the pixel's own (a − b)²/4,
- * not the box's: the raw value is the pixel's own. On the cut halves (the
- * colour the candidates are made from). */
+/* The error options->error reports for candidate k at p: a filtered
+ * candidate's report term (report_term) box-filtered 5×5 with the
+ * selection's, bounded to [0, the raw image's error there]: at least 0
+ * (the box mean of unbiased terms can come out negative by chance, and the
+ * image's mean with it) and at most the larger of the raw image's box error
+ * and the pixel's own (a − b)²/4 (the raw image is a candidate, so a
+ * selection that works never does much worse; a box holding one pixel where
+ * the candidate extrapolated wildly, a pixel that did not choose it, no
+ * longer carries that pixel's error to the 24 others: on smallpt at 16 spp
+ * 15 pixels held 58 % of the old estimate). The raw candidate reports the
+ * pixel's own (a − b)²/4 of the cut halves, whose mean its value is. */
 static float candidate_error(const denoise_job *j, size_t p, int k)
 {
     float la = luminance(&j->half[0][3 * p]), lb = luminance(&j->half[1][3 * p]);
     float own = 0.25f * (la - lb) * (la - lb);
     if (k == RAW_CANDIDATE)
         return own;
-    const float *e = &j->error[p * CANDIDATES];
+    const float *e = &j->error[p * ERROR_TERMS + REPORT_TERM];
     float bound = fmaxf(e[RAW_CANDIDATE], own);
     return fmaxf(0.0f, fminf(e[k], bound));
 }
@@ -847,7 +880,7 @@ static bool job_alloc(denoise_job *j)
     j->beta2 = float_array(centres * 2 * DENOISE_BETA);
     j->error_raw = float_array(n * ERROR_TERMS);
     j->error_rows = float_array(n * ERROR_TERMS);
-    j->error = float_array(n * CANDIDATES);
+    j->error = float_array(n * ERROR_TERMS);
     j->choice = malloc(n);
     return j->raw_half[0] && j->raw_half[1] && j->lum && j->base && j->half[0] && j->half[1] && j->energy && j->shares && j->energy_rows && j->difference && j->var_half && j->var_lum && j->features && j->distance[0] &&
            j->distance[1] && j->beta && j->filtered && j->guide[0] && j->guide[1] && j->guide_var && j->distance2[0] && j->distance2[1] && j->beta2 && j->error_raw && j->error_rows && j->error && j->choice;
