@@ -251,28 +251,6 @@ Test(denoise, error_falls_with_noise_without_bias_floor)
     }
 }
 
-/* The estimated error (options->error) against the true error of the
- * denoised luminance, image means: within a factor of 3 at moderate noise. */
-Test(denoise, estimated_error_tracks_true_error)
-{
-    synthetic s = make_synthetic(96, 72, 37, 0.3, 20);
-    size_t n = 96 * 72;
-    float *e = malloc(n * sizeof(float));
-    float *out = denoise(&s, 2, e);
-    double est = 0.0, truth = 0.0;
-    for (size_t p = 0; p < n; p++) {
-        const float *o = &out[3 * p], *t = &s.truth[3 * p];
-        double d = 0.2126 * (o[0] - t[0]) + 0.7152 * (o[1] - t[1]) + 0.0722 * (o[2] - t[2]);
-        truth += d * d;
-        est += e[p];
-    }
-    cr_log_info("mean squared luminance error: estimated %.3g, true %.3g", est / n, truth / n);
-    cr_assert(est > truth / 3 && est < truth * 3, "estimated %.3g, true %.3g", est / n, truth / n);
-    free(e);
-    free(out);
-    synthetic_free(&s);
-}
-
 /* ------------------------------------------------------------ real renders */
 
 /* A shipped scene rendered small with the denoiser's buffers and denoised
@@ -393,3 +371,123 @@ Test(denoise, firefly_energy_kept_without_blotch)
     free(out);
     synthetic_free(&s);
 }
+
+/* ------------------------------------------------------------ the reported error */
+
+/* The true relMSE of the denoised luminance, per pixel over truth² + 1e-2
+ * as rt_denoised_relmse divides. */
+static double luminance_relmse(const float *img, const synthetic *s)
+{
+    double sum = 0.0;
+    size_t n = (size_t)s->width * (size_t)s->height;
+    for (size_t p = 0; p < n; p++) {
+        const float *o = &img[3 * p], *t = &s->truth[3 * p];
+        double lt = 0.2126 * t[0] + 0.7152 * t[1] + 0.0722 * t[2];
+        double d = 0.2126 * (o[0] - t[0]) + 0.7152 * (o[1] - t[1]) + 0.0722 * (o[2] - t[2]);
+        sum += d * d / (lt * lt + 1e-2);
+    }
+    return sum / (double)n;
+}
+
+/* A synthetic image whose light has a pattern the features do not show
+ * (the denoiser's regression cannot follow it, so part of its error is
+ * bias): the truth times 1 + amplitude·sin(2πx/period)·sin(2πy/period),
+ * both halves drawn again around the new truth. */
+static synthetic make_patterned(int width, int height, double sigma, double amplitude,
+                                double period, uint64_t seed)
+{
+    synthetic s = make_synthetic(width, height, width / 2, 0.0, seed);
+    for (int y = 0; y < height; y++)
+        for (int x = 0; x < width; x++) {
+            size_t p = (size_t)y * (size_t)width + (size_t)x;
+            double m = 1.0 + amplitude * sin(6.283185307179586 * x / period) *
+                                 sin(6.283185307179586 * y / period);
+            for (int c = 0; c < 3; c++) {
+                size_t i = 3 * p + (size_t)c;
+                double t = s.truth[i] * m;
+                double h0 = t * (1.0 + sigma * gaussian((i * 2 + 0) ^ (seed << 40)));
+                double h1 = t * (1.0 + sigma * gaussian((i * 2 + 1) ^ (seed << 40)));
+                s.truth[i] = (float)t;
+                s.half[0][i] = (float)h0;
+                s.half[1][i] = (float)h1;
+                s.color[i] = (float)(0.5 * (h0 + h1));
+            }
+        }
+    return s;
+}
+
+/* The reported error where the denoiser's error is mostly bias (a pattern
+ * in the light that the features do not show, amplitude 0.5, period 12
+ * pixels): rt_denoised_relmse is within ±30 % of the true relMSE of the
+ * denoised luminance, mean of 4 seeds, at noise σ from 1 to 0.1 of the
+ * value (measured 0.82, 0.73, 1.00, 1.01; the estimate before, which
+ * counted a bias shared by the halves half and mixed candidates' box
+ * errors unbounded, read 0.39, 0.52, 1.52, 1.65). */
+Test(denoise, estimated_relmse_matches_true_relmse_where_error_is_bias)
+{
+    const double sigmas[] = {1.0, 0.5, 0.25, 0.1};
+    for (size_t i = 0; i < sizeof sigmas / sizeof sigmas[0]; i++) {
+        double est = 0.0, truth = 0.0;
+        for (uint64_t seed = 40; seed < 44; seed++) {
+            synthetic s = make_patterned(96, 72, sigmas[i], 0.5, 12.0, seed);
+            float *e = malloc(96 * 72 * sizeof(float));
+            cr_assert(e);
+            float *out = denoise(&s, 2, e);
+            est += rt_denoised_relmse(out, e, 96, 72);
+            truth += luminance_relmse(out, &s);
+            free(e);
+            free(out);
+            synthetic_free(&s);
+        }
+        cr_log_info("σ %.2f: estimated relMSE %.4g, true %.4g (%.3f×)", sigmas[i], est / 4,
+                    truth / 4, est / truth);
+        cr_assert(est > 0.7 * truth && est < 1.3 * truth, "σ %.2f: estimated %.4g, true %.4g",
+                  sigmas[i], est / 4, truth / 4);
+    }
+}
+
+/* The reported error where the denoiser is nearly exact (the features
+ * explain the image, so its error is ~1/100 of the noise and one image's
+ * estimate is about as noisy as it is large: seed 20 alone at σ 0.3 reads
+ * −0.3×): the mean over 8 seeds of rt_denoised_relmse is within a factor
+ * of 2 of the true relMSE at σ 1 to 0.1 (measured 0.69, 1.07, 1.39, 1.49;
+ * the estimate before, 0.40× below zero, 2.2, 11.8, 77: it did not fall
+ * with the noise). */
+Test(denoise, estimated_relmse_tracks_true_relmse_when_nearly_exact)
+{
+    const double sigmas[] = {1.0, 0.5, 0.3, 0.1};
+    for (size_t i = 0; i < sizeof sigmas / sizeof sigmas[0]; i++) {
+        double est = 0.0, truth = 0.0;
+        for (uint64_t seed = 20; seed < 28; seed++) {
+            synthetic s = make_synthetic(96, 72, 37, sigmas[i], seed);
+            float *e = malloc(96 * 72 * sizeof(float));
+            cr_assert(e);
+            float *out = denoise(&s, 2, e);
+            est += rt_denoised_relmse(out, e, 96, 72);
+            truth += luminance_relmse(out, &s);
+            free(e);
+            free(out);
+            synthetic_free(&s);
+        }
+        cr_log_info("σ %.2f: estimated relMSE %.4g, true %.4g (%.3f×)", sigmas[i], est / 8,
+                    truth / 8, est / truth);
+        cr_assert(est > 0.5 * truth && est < 2.0 * truth, "σ %.2f: estimated %.4g, true %.4g",
+                  sigmas[i], est / 8, truth / 8);
+    }
+}
+
+/* rt_denoised_relmse: error over the 8 neighbours' luminance² + 1e-2 (a
+ * corner has 3), −1 for no image. */
+Test(denoise, denoised_relmse_divides_by_the_neighbours)
+{
+    float rgb[2 * 2 * 3], error[4] = {1.0f, 0.0f, 0.0f, 0.0f};
+    for (int i = 0; i < 12; i++)
+        rgb[i] = 1.0f;
+    rgb[0] = rgb[1] = rgb[2] = 100.0f; /* pixel 0's own value is not its denominator */
+    double expected = 1.0 / (1.0 + 1e-2) / 4.0;
+    cr_assert(fabs(rt_denoised_relmse(rgb, error, 2, 2) - expected) < 1e-9 * expected,
+              "%.9g, expected %.9g", rt_denoised_relmse(rgb, error, 2, 2), expected);
+    cr_assert_eq(rt_denoised_relmse(rgb, error, 0, 2), -1.0);
+    cr_assert_eq(rt_denoised_relmse(NULL, error, 2, 2), -1.0);
+}
+

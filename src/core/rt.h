@@ -727,9 +727,9 @@ typedef struct rt_denoise_options {
     rt_write_cancelled_fn cancelled; /* asked now and then: true stops (RT_ERR_CANCELLED); may be NULL */
     void *context;
     float *error;                    /* may be NULL: the estimated squared error of each
-                                        denoised pixel's luminance (width×height), ≥ 0 and
-                                        at most about the raw image's; noisy per pixel:
-                                        average it over a region or the image
+                                        denoised pixel's luminance (width×height), at most
+                                        about the raw image's; noisy, so a pixel's may be
+                                        negative: average it over a region or the image
                                         (rt_denoised_relmse) */
 } rt_denoise_options;
 

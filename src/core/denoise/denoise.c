@@ -79,9 +79,10 @@ static const float BANDWIDTHS[] = {0.5f, 1.0f, 2.0f};
  * 64, so not further). */
 #define CHOICE_RADIUS 2
 /* Per candidate, the selection's error term (phase_error) and the one
- * options->error reports. */
-#define ERROR_TERMS (2 * CANDIDATES)
+ * options->error reports; then whether a half was cut (1) or not (0). */
+#define ERROR_TERMS (2 * CANDIDATES + 1)
 #define REPORT_TERM CANDIDATES
+#define CUT_TERM (2 * CANDIDATES)
 #define ENERGY_RADIUS 16
 #define OUTLIER_RADIUS 2
 /* 6 σ. Without the cut → 4 σ: smallpt 128×96 at 16 spp 5.7× → 8.3× less relMSE than raw
@@ -536,8 +537,10 @@ static void phase_error(void *arg, int y)
                 e[REPORT_TERM + k] = report_term(fa, fb, ra, rb);
         }
         e[RAW_CANDIDATE] = v;
-        if (j->out_error)
+        if (j->out_error) {
             e[REPORT_TERM + RAW_CANDIDATE] = 0.25f * (ra - rb) * (ra - rb);
+            e[CUT_TERM] = la < ra || lb < rb ? 1.0f : 0.0f; /* box-filtered: > 0 if any */
+        }
     }
 }
 
@@ -588,26 +591,33 @@ static void phase_select(void *arg, int y)
     }
 }
 
-/* The error options->error reports for candidate k at p: a filtered
- * candidate's report term (report_term) box-filtered 5×5 with the
- * selection's, bounded to [0, the raw image's error there]: at least 0
- * (the box mean of unbiased terms can come out negative by chance, and the
- * image's mean with it) and at most the larger of the raw image's box error
- * and the pixel's own (a − b)²/4 (the raw image is a candidate, so a
- * selection that works never does much worse; a box holding one pixel where
- * the candidate extrapolated wildly, a pixel that did not choose it, no
- * longer carries that pixel's error to the 24 others: on smallpt at 16 spp
- * 15 pixels held 58 % of the old estimate). The raw candidate reports the
- * pixel's own (a − b)²/4 of the cut halves, whose mean its value is. */
+/* The error options->error reports for candidate k at p. A filtered
+ * candidate's is its report term (report_term) box-filtered 5×5 with the
+ * selection's, bounded:
+ *  - above by the raw image's error there, the larger of its box error and
+ *    the pixel's own (a − b)²/4: the raw image is a candidate, so a
+ *    selection that works never does much worse, and a box holding one
+ *    pixel where the candidate extrapolated wildly (a pixel that did not
+ *    choose it) no longer carries that pixel's error to the 24 others (on
+ *    smallpt at 16 spp 15 pixels held 58 % of the old estimate);
+ *  - below by 0 where a half was cut in the box (phase_outlier cuts a half
+ *    to the other half's value + 6σ, so there F_a and b are correlated and
+ *    the term reads low: without this bound smallpt at 4 spp read 0.08×
+ *    the truth), elsewhere by minus the upper bound (an unbiased term, so
+ *    symmetric; it keeps a few heavy-tailed pixels around smallpt's light,
+ *    −100 to −290 relative each, from taking the image's mean below 0).
+ * The raw candidate reports the pixel's own (a − b)²/4 of the cut halves,
+ * whose mean its value is. */
 static float candidate_error(const denoise_job *j, size_t p, int k)
 {
     float la = luminance(&j->half[0][3 * p]), lb = luminance(&j->half[1][3 * p]);
     float own = 0.25f * (la - lb) * (la - lb);
     if (k == RAW_CANDIDATE)
         return own;
-    const float *e = &j->error[p * ERROR_TERMS + REPORT_TERM];
-    float bound = fmaxf(e[RAW_CANDIDATE], own);
-    return fmaxf(0.0f, fminf(e[k], bound));
+    const float *e = &j->error[p * ERROR_TERMS];
+    float bound = fmaxf(e[REPORT_TERM + RAW_CANDIDATE], own);
+    float floor = e[CUT_TERM] > 0.0f ? 0.0f : -bound;
+    return fmaxf(floor, fminf(e[REPORT_TERM + k], bound));
 }
 
 static void phase_output(void *arg, int y)
