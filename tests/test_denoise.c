@@ -477,7 +477,8 @@ Test(denoise, estimated_relmse_tracks_true_relmse_when_nearly_exact)
 }
 
 /* rt_denoised_relmse: error over the 8 neighbours' luminance² + 1e-2 (a
- * corner has 3), −1 for no image. */
+ * corner has 3), the standard error where the sum is below 0, −1 for no
+ * image. */
 Test(denoise, denoised_relmse_divides_by_the_neighbours)
 {
     float rgb[2 * 2 * 3], error[4] = {1.0f, 0.0f, 0.0f, 0.0f};
@@ -487,6 +488,12 @@ Test(denoise, denoised_relmse_divides_by_the_neighbours)
     double expected = 1.0 / (1.0 + 1e-2) / 4.0;
     cr_assert(fabs(rt_denoised_relmse(rgb, error, 2, 2) - expected) < 1e-9 * expected,
               "%.9g, expected %.9g", rt_denoised_relmse(rgb, error, 2, 2), expected);
+    /* A sum below 0: its standard error √(Σ term²)/n stands in. */
+    rgb[0] = rgb[1] = rgb[2] = 1.0f;
+    error[1] = -3.0f;
+    double se = sqrt(1.0 + 9.0) / (1.0 + 1e-2) / 4.0;
+    cr_assert(fabs(rt_denoised_relmse(rgb, error, 2, 2) - se) < 1e-9 * se, "%.9g, expected %.9g",
+              rt_denoised_relmse(rgb, error, 2, 2), se);
     cr_assert_eq(rt_denoised_relmse(rgb, error, 0, 2), -1.0);
     cr_assert_eq(rt_denoised_relmse(NULL, error, 2, 2), -1.0);
 }

@@ -755,8 +755,9 @@ rt_status rt_renderer_denoise(const rt_renderer *renderer, const rt_denoise_opti
 /* The denoised image's relMSE estimated from rt_denoise's per-pixel error
  * (options->error) and the denoised image rgb (width×height×3): per pixel,
  * the error over m² + 1e-2 with m the mean luminance of its 8 neighbours,
- * averaged over the image (README "Error estimate"); −1 for a NULL buffer
- * or an empty size. */
+ * averaged over the image (README "Error estimate"), or where that mean
+ * is not above 0 its standard error √(Σ term²)/pixels; −1 for a NULL
+ * buffer or an empty size. */
 double rt_denoised_relmse(const float *rgb, const float *error, int width, int height);
 
 /* ---------------------------------------------------------------- error estimate */

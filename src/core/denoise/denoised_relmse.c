@@ -1,5 +1,6 @@
 /* denoised_relmse.c — rt_denoised_relmse: the denoised image's relMSE from
  * the denoiser's per-pixel error (rt_denoise_options.error). */
+#include <math.h>
 #include <stddef.h>
 
 #include "../rt.h"
@@ -37,11 +38,24 @@ double rt_denoised_relmse(const float *rgb, const float *error, int width, int h
 {
     if (!rgb || !error || width <= 0 || height <= 0)
         return -1.0;
-    double total = 0.0;
+    double total = 0.0, squares = 0.0;
     for (int y = 0; y < height; y++)
         for (int x = 0; x < width; x++) {
             double m = neighbours_luminance(rgb, width, height, x, y);
-            total += error[(size_t)y * (size_t)width + (size_t)x] / (m * m + RELMSE_EPSILON);
+            double e = error[(size_t)y * (size_t)width + (size_t)x] / (m * m + RELMSE_EPSILON);
+            total += e;
+            squares += e * e;
         }
-    return total / ((double)width * (double)height);
+    /* The per-pixel errors are noisy and may be negative. Where their mean
+     * is not above 0 the estimate cannot tell the error from 0, and the
+     * mean's standard error √(Σ e²)/n (pixels taken as independent) stands
+     * in: so --target-relmse never stops on a mean that noise took to 0 or
+     * below. Some of smallpt 128×96's renders at 4 spp come out below 0:
+     * with the raw image's estimate in their place (as before) the shown
+     * estimate read 7.8× the truth there, with the positive terms' mean
+     * 1.6×, with the standard error 1.25× (and the positive terms took a
+     * nearly exact denoise at σ = 1, tests/test_denoise.c, from 0.95× to
+     * 3.0×). */
+    double n = (double)width * (double)height;
+    return total > 0.0 ? total / n : sqrt(squares) / n;
 }
