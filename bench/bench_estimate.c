@@ -258,7 +258,8 @@ static double luminance(const float *rgb)
  * bound, channels fully correlated); and the estimate `rt render` shows
  * (src/cli/progress.c estimate_denoised_relmse: rt_denoised_relmse, the
  * denoiser's estimated squared error of the luminance over the 8
- * neighbours' denoised luminance² + ε; the raw estimate when negative). */
+ * neighbours' denoised luminance² + ε; it is not negative, but the raw
+ * estimate stands in if it ever is, as progress.c does). */
 static bool measure_denoised(rt_renderer *r, const image *ref, const image *var, float *out,
                              float *error, point *pt)
 {

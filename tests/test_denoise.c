@@ -450,7 +450,7 @@ Test(denoise, estimated_relmse_matches_true_relmse_where_error_is_bias)
  * explain the image, so its error is ~1/100 of the noise and one image's
  * estimate is about as noisy as it is large: seed 20 alone at σ 0.3 reads
  * −0.3×): the mean over 8 seeds of rt_denoised_relmse is within a factor
- * of 2 of the true relMSE at σ 1 to 0.1 (measured 0.69, 1.07, 1.39, 1.49;
+ * of 2 of the true relMSE at σ 1 to 0.1 (measured 0.95, 1.21, 1.39, 1.49;
  * the estimate before, 0.40× below zero, 2.2, 11.8, 77: it did not fall
  * with the noise). */
 Test(denoise, estimated_relmse_tracks_true_relmse_when_nearly_exact)
