@@ -258,7 +258,7 @@ static double luminance(const float *rgb)
  * true relMSE per channel, less the reference's noise as for the raw image;
  * of the luminance (the reference's luminance variance taken at its upper
  * bound, channels fully correlated); and the estimate `rt render` shows
- * (src/cli/progress.c estimate_denoised_relmse: rt_denoised_relmse, the
+ * (src/cli/progress.c estimate_denoise: rt_denoised_relmse, the
  * denoiser's estimated squared error of the luminance over the 8
  * neighbours' denoised luminance² + ε; it is not negative, but the raw
  * estimate stands in if it ever is, as progress.c does). */

@@ -1,18 +1,15 @@
 /* progress.c — `rt render`'s progress line and error estimate (progress.h).
  * The raw estimate is the core's (rt_renderer_estimate_relmse: the halves'
- * (a−b)²/4 over y² + 1e-2, y's stand-in the larger of the 8 neighbours'
- * mean and the render denoised, anew each time the samples per pixel
- * double, so that the denoiser's share of the time falls as the render
- * goes on); the denoised one is the
- * denoiser's own error estimate (rt_denoise_options.error) over the
- * denoised value² + 1e-2 (not reliable, 0.57–675× the truth on cornell and
- * smallpt: bench/README.md "Error estimate"). */
+ * (a−b)²/4 over y² + 1e-2, y's stand-in the render denoised, anew each time
+ * the samples per pixel double, so that the denoiser's share of the time
+ * falls as the render goes on); the denoised one is the core's
+ * rt_denoised_relmse of the denoiser's own error estimate
+ * (rt_denoise_options.error). How close both come to the truth:
+ * bench/README.md "Error estimate". */
 #include <math.h>
 #include <stdlib.h>
 
 #include "progress.h"
-
-#define RELMSE_EPSILON 1e-2 /* as the core's and the benchmarks' relMSE */
 
 /* Below this many samples per pixel the raw estimate's stand-in is the
  * neighbours' mean alone: the denoiser's halves have a sample or two. */
@@ -53,11 +50,6 @@ static int mean_spp(const rt_renderer *renderer)
     return (int)(st.samples_total / ((uint64_t)width * (uint64_t)height));
 }
 
-double estimate_denoised_relmse(const float *rgb, const float *error, int width, int height)
-{
-    return rt_denoised_relmse(rgb, error, width, height);
-}
-
 bool estimate_denoise(render_estimate *e, const rt_renderer *renderer, float *out, rt_error *err)
 {
     int width, height;
@@ -70,11 +62,10 @@ bool estimate_denoise(render_estimate *e, const rt_renderer *renderer, float *ou
     }
     rt_denoise_options options = {.threads = 0, .error = error};
     bool ok = rt_renderer_denoise(renderer, &options, out, err) == RT_OK;
-    double denoised = ok ? estimate_denoised_relmse(out, error, width, height) : -1.0;
+    double denoised = ok ? rt_denoised_relmse(out, error, width, height) : -1.0;
     if (ok && e->wanted)
         e->raw = rt_renderer_estimate_relmse(renderer, out);
-    /* The per-pixel estimates are unbiased for each candidate, so their mean
-     * can come out below zero by chance; the raw image's estimate stands in
+    /* −1 only if the denoiser failed; the raw image's estimate stands in
      * then, so that --target-relmse never stops on a negative number. */
     e->denoised = !ok ? -1.0 : denoised >= 0.0 ? denoised : e->raw;
     free(error);

@@ -45,11 +45,6 @@ bool estimate_reached(const render_estimate *e);
  * reached, −1 unknown. */
 double estimate_eta(const render_estimate *e, double elapsed);
 
-/* The denoised image's relMSE estimated from the denoiser's own per-pixel
- * squared error of the luminance (rt_denoise_options.error), divided like
- * relMSE by the value² + 1e-2. */
-double estimate_denoised_relmse(const float *rgb, const float *error, int width, int height);
-
 /* The renderer's image denoised into out (width×height×3), its error
  * estimate kept in e->denoised and the raw estimate made again with out as
  * its stand-in; false (err says why) if the denoiser failed. */
