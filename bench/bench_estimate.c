@@ -3,6 +3,7 @@
  *
  *   bench_estimate SCENE.json --ref REF.pfm --size WxH --max-spp N --out DIR --name NAME
  *                  [--threads N] [--halves seeds|aov] [--seed N] [--denoised yes|no]
+ *                  [--standin-lag 1|2|4]
  *
  * renders the scene at 4, 8, …, N spp and prints, per sample count, the
  * true relMSE of the image against the reference (bench_error --make-ref:
@@ -29,8 +30,11 @@
  * spp a point averages 64/spp renders (other seeds). --denoised yes (with
  * aov halves) also denoises each render and prints the denoised image's
  * true relMSE (per channel and of the luminance) and the estimate `rt
- * render` shows for it. Writes DIR/estimate_NAME.csv; bench/plot_estimate.gp
- * plots it. */
+ * render` shows for it. --standin-lag K takes the core's stand-in from the
+ * render denoised at spp/K (at least 4) instead of at spp: `rt render`
+ * denoises for it only when the samples have doubled, so between two
+ * refreshes its stand-in is up to 2× older. Writes DIR/estimate_NAME.csv;
+ * bench/plot_estimate.gp plots it. */
 #include <errno.h>
 #include <math.h>
 #include <stdint.h>
@@ -49,6 +53,7 @@ typedef struct options {
     int width, height, max_spp, threads;
     uint32_t seed; /* the first render's seed (1); the others follow it */
     bool aov_halves, denoised;
+    int standin_lag; /* the stand-in is the render denoised at spp / this */
 } options;
 
 /* The estimates of one sample count. */
@@ -296,63 +301,105 @@ static bool measure_denoised(rt_renderer *r, const image *ref, const image *var,
 
 /* Measures one render with halves as it is now (and denoised, with
  * --denoised: out and error are its buffers). */
+/* The render denoised: the core's stand-in for y, as `rt render` makes it
+ * (src/cli/progress.c). */
+static bool denoise_standin(const rt_renderer *r, float *standin)
+{
+    rt_error err;
+    if (rt_renderer_denoise(r, &(rt_denoise_options){0}, standin, &err) == RT_OK)
+        return true;
+    fprintf(stderr, "bench_estimate: %s\n", err.message);
+    return false;
+}
+
+/* Measures one render with halves as it is now, the core's estimate with
+ * `standin` (the render denoised now or earlier), and denoised, with
+ * --denoised: out and error are its buffers. */
 static bool measure_render(rt_renderer *r, const options *o, const image *ref, const image *var,
-                           float *a, float *b, float *m, point *pt)
+                           const float *standin, float *a, float *b, float *m, point *pt)
 {
     if (!rt_renderer_copy_aov(r, RT_AOV_HALF_EVEN, a) ||
         !rt_renderer_copy_aov(r, RT_AOV_HALF_ODD, b))
         return false;
     rt_renderer_copy_radiance(r, m);
     measure(ref, var, a, b, m, pt);
-    /* The core's estimate as `rt render` makes it: the render denoised is
-     * its stand-in for y (src/cli/progress.c). */
-    float *standin = malloc((size_t)o->width * o->height * 3 * sizeof *standin);
-    rt_error err;
-    bool denoised = standin && rt_renderer_denoise(r, &(rt_denoise_options){0}, standin, &err) == RT_OK;
-    pt->core = denoised ? rt_renderer_estimate_relmse(r, standin) : -1.0;
-    free(standin);
-    if (!denoised)
-        return false;
+    pt->core = rt_renderer_estimate_relmse(r, standin);
     if (!o->denoised)
         return true;
     /* a and b are free again: the denoised image and its error. */
     return measure_denoised(r, ref, var, a, b, pt);
 }
 
+/* The sample count whose denoised image stands in at `spp` with
+ * --standin-lag: spp/lag, but never below MIN_SPP (nor above spp). */
+static int standin_spp(const options *o, int spp)
+{
+    int s = spp / o->standin_lag;
+    return s < MIN_SPP ? (spp < MIN_SPP ? spp : MIN_SPP) : s;
+}
+
+/* A fresh render of `seed` at spp samples, its stand-in denoised at
+ * standin_spp on the way; measured into *pt. */
+static bool measure_fresh(rt_scene *scene, uint32_t seed, int spp, const options *o,
+                          const image *ref, const image *var, float *standin, float *a, float *b,
+                          float *m, point *pt)
+{
+    rt_renderer *r = make_renderer(scene, seed, spp, o, RT_DENOISE_AOVS);
+    int first = standin_spp(o, spp);
+    bool ok = r && rt_renderer_render(r, first) == RT_OK && denoise_standin(r, standin) &&
+              (spp == first || rt_renderer_render(r, spp - first) == RT_OK) &&
+              measure_render(r, o, ref, var, standin, a, b, m, pt);
+    rt_renderer_free(r);
+    return ok;
+}
+
 /* One render (seed 1), progressive; its even and odd samples are the
- * halves. Below AVERAGE_SPP a point is averaged over renders with seeds
- * 2, 3, … as in run_seed_halves. */
+ * halves, and its denoised image at standin_spp (each point's, kept) the
+ * stand-in. Below AVERAGE_SPP a point is averaged over fresh renders with
+ * seeds 2, 3, … as in run_seed_halves. */
+#define MAX_POINTS 32
 static bool run_aov_halves(rt_scene *scene, const options *o, const image *ref,
                            const image *var, point *pts, int *count)
 {
-    const unsigned halves = RT_DENOISE_AOVS; /* the core's estimate denoises */
     size_t n = (size_t)o->width * o->height * 3;
     float *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b), *m = malloc(n * sizeof *m);
-    rt_renderer *r = make_renderer(scene, 1, o->max_spp, o, halves);
+    float *saved[MAX_POINTS] = {0}; /* the main render denoised at each point */
+    int saved_spp[MAX_POINTS] = {0}, saved_count = 0;
+    rt_renderer *r = make_renderer(scene, 1, o->max_spp, o, RT_DENOISE_AOVS);
     bool ok = a && b && m && r;
     int done = 0;
-    for (int spp = MIN_SPP; ok && spp <= o->max_spp; spp *= 2) {
+    for (int spp = MIN_SPP; ok && spp <= o->max_spp && saved_count < MAX_POINTS; spp *= 2) {
         ok = rt_renderer_render(r, spp - done) == RT_OK;
         done = spp;
+        float *now = malloc(n * sizeof *now);
+        ok = ok && now && denoise_standin(r, now);
+        saved[saved_count] = now;
+        saved_spp[saved_count++] = spp;
+        const float *standin = now;
+        for (int k = 0; k < saved_count; k++)
+            if (saved_spp[k] == standin_spp(o, spp))
+                standin = saved[k];
         point one, *pt = &pts[*count];
-        ok = ok && measure_render(r, o, ref, var, a, b, m, &one);
+        ok = ok && measure_render(r, o, ref, var, standin, a, b, m, &one);
         if (!ok)
             break;
         (*count)++;
         int renders = spp < AVERAGE_SPP ? AVERAGE_SPP / spp : 1;
         *pt = (point){.spp = spp};
         point_add(pt, &one, 1.0 / renders);
+        float *fresh = malloc(n * sizeof *fresh);
+        ok = fresh != NULL;
         for (int g = 1; ok && g < renders; g++) {
-            rt_renderer *extra = make_renderer(scene, 1 + (uint32_t)g, spp, o, halves);
-            ok = extra && rt_renderer_render(extra, spp) == RT_OK &&
-                 measure_render(extra, o, ref, var, a, b, m, &one);
+            ok = measure_fresh(scene, 1 + (uint32_t)g, spp, o, ref, var, fresh, a, b, m, &one);
             if (ok)
                 point_add(pt, &one, 1.0 / renders);
-            rt_renderer_free(extra);
         }
+        free(fresh);
         print_point(pt, o->denoised);
     }
     rt_renderer_free(r);
+    for (int k = 0; k < saved_count; k++)
+        free(saved[k]);
     free(a);
     free(b);
     free(m);
@@ -402,7 +449,7 @@ static void report_worst(const point *pts, int count)
 
 static bool parse_options(int argc, char **argv, options *o)
 {
-    *o = (options){.max_spp = 1024, .seed = 1};
+    *o = (options){.max_spp = 1024, .seed = 1, .standin_lag = 1};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (a[0] != '-') {
@@ -428,6 +475,9 @@ static bool parse_options(int argc, char **argv, options *o)
             o->threads = atoi(v);
         else if (strcmp(a, "--denoised") == 0 && (strcmp(v, "yes") == 0 || strcmp(v, "no") == 0))
             o->denoised = strcmp(v, "yes") == 0;
+        else if (strcmp(a, "--standin-lag") == 0 && (strcmp(v, "1") == 0 || strcmp(v, "2") == 0 ||
+                                                      strcmp(v, "4") == 0))
+            o->standin_lag = atoi(v);
         else if (strcmp(a, "--seed") == 0)
             o->seed = (uint32_t)strtoul(v, NULL, 10);
         else if (strcmp(a, "--halves") == 0 && (strcmp(v, "seeds") == 0 || strcmp(v, "aov") == 0))
@@ -446,7 +496,8 @@ int main(int argc, char **argv)
     if (!parse_options(argc, argv, &o)) {
         fputs("usage: bench_estimate SCENE.json --ref REF.pfm --size WxH --max-spp N --out DIR\n"
               "                      --name NAME [--threads N] [--halves seeds|aov]\n"
-              "                      [--seed N] [--denoised yes|no (with --halves aov)]\n",
+              "                      [--seed N] [--denoised yes|no (with --halves aov)]\n"
+              "                      [--standin-lag 1|2|4 (with --halves aov)]\n",
               stderr);
         return 2;
     }
