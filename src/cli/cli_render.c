@@ -344,6 +344,7 @@ static rt_status start_estimate(rt_renderer *renderer, const render_options *o, 
 {
     unsigned aovs = estimate_aovs(progress, o->stats, o->target_relmse, o->denoise);
     *e = (render_estimate){.wanted = aovs != 0, .denoise = o->denoise,
+                           .denoised_standin = o->stats || o->target_relmse > 0.0,
                            .target = o->target_relmse, .raw = -1.0, .denoised = -1.0};
     unsigned asked = rt_renderer_aovs(renderer); /* --aov's */
     return (aovs | asked) != asked ? rt_renderer_set_aovs(renderer, aovs | asked, err) : RT_OK;

@@ -2,7 +2,8 @@
  * The raw estimate is the core's (rt_renderer_estimate_relmse: the halves'
  * (a−b)²/4 over y² + 1e-2, y's stand-in the render denoised, anew each time
  * the samples per pixel double, so that the denoiser's share of the time
- * falls as the render goes on); the denoised one is the core's
+ * falls as the render goes on; with the progress line alone, the cheaper
+ * neighbours' mean); the denoised one is the core's
  * rt_denoised_relmse of the denoiser's own error estimate
  * (rt_denoise_options.error). How close both come to the truth:
  * bench/README.md "Error estimate". */
@@ -17,8 +18,9 @@
 
 unsigned estimate_aovs(bool progress, bool stats, double target, bool denoise)
 {
-    /* The estimate's stand-in is the denoised image: the denoiser's features too. */
-    return progress || stats || target > 0.0 || denoise ? RT_DENOISE_AOVS : 0u;
+    if (stats || target > 0.0 || denoise)
+        return RT_DENOISE_AOVS;
+    return progress ? RT_AOV_BIT(RT_AOV_HALF_EVEN) | RT_AOV_BIT(RT_AOV_HALF_ODD) : 0u;
 }
 
 void estimate_free(render_estimate *e)
@@ -95,7 +97,8 @@ bool estimate_update(render_estimate *e, const rt_renderer *renderer, rt_error *
         return true; /* a pixel has an empty half: nothing to estimate or denoise yet */
     int spp = mean_spp(renderer);
     bool target_denoised = e->denoise && e->target > 0.0;
-    if (!target_denoised && (spp < STANDIN_MIN_SPP || spp < 2 * e->standin_spp))
+    if (!target_denoised &&
+        (!e->denoised_standin || spp < STANDIN_MIN_SPP || spp < 2 * e->standin_spp))
         return true;
     /* The denoised image is the raw estimate's stand-in from now on. */
     float *out = standin_buffer(e, renderer, err);

@@ -13,6 +13,8 @@
 /* What the render estimates of its own error, and what it aims at. */
 typedef struct render_estimate {
     bool wanted;     /* the halves are on: progress, --stats, --target-relmse or --denoise */
+    bool denoised_standin; /* --stats or --target-relmse: the raw estimate's stand-in is the
+                              render denoised (the progress line alone takes the neighbours) */
     bool denoise;    /* --denoise: the target is the denoised image's */
     double target;   /* --target-relmse, 0: none */
     double raw;      /* the raw image's estimated relMSE, −1 until known */
@@ -25,13 +27,16 @@ typedef struct render_estimate {
 } render_estimate;
 
 /* The feature buffers a render must ask for (rt_renderer_set_aovs) to
- * estimate its error and denoise: none unless something reads them. */
+ * estimate its error and denoise: none unless something reads them; the
+ * halves alone for the progress line, the denoiser's features too for
+ * --stats, --target-relmse (whose estimate's stand-in is the render
+ * denoised) and --denoise. */
 unsigned estimate_aovs(bool progress, bool stats, double target, bool denoise);
 
 /* Re-estimates the raw image's relMSE (and the denoised one's when the
- * target is the denoised image's), denoising anew for the stand-in each
- * time the samples per pixel have doubled. False (err says why) if the
- * denoiser failed or memory ran out. */
+ * target is the denoised image's), denoising anew for the stand-in
+ * (e->denoised_standin) each time the samples per pixel have doubled.
+ * False (err says why) if the denoiser failed or memory ran out. */
 bool estimate_update(render_estimate *e, const rt_renderer *renderer, rt_error *err);
 
 /* Frees what the estimate holds. */
