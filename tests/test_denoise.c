@@ -416,6 +416,44 @@ static synthetic make_patterned(int width, int height, double sigma, double ampl
     return s;
 }
 
+/* A synthetic image of noise σ (one of the makers below) denoised with its
+ * error estimate, over `seeds` seeds from `first`: the mean estimated
+ * relMSE (rt_denoised_relmse) over the mean true relMSE of the denoised
+ * luminance. */
+typedef synthetic (*synthetic_maker)(double sigma, uint64_t seed);
+
+static double estimated_over_true(synthetic_maker make, double sigma, uint64_t first, int seeds)
+{
+    double est = 0.0, truth = 0.0;
+    for (uint64_t seed = first; seed < first + (uint64_t)seeds; seed++) {
+        synthetic s = make(sigma, seed);
+        float *e = malloc(96 * 72 * sizeof(float));
+        cr_assert(e);
+        float *out = denoise(&s, 2, e);
+        est += rt_denoised_relmse(out, e, 96, 72);
+        truth += luminance_relmse(out, &s);
+        free(e);
+        free(out);
+        synthetic_free(&s);
+    }
+    cr_log_info("σ %.2f: estimated relMSE %.4g, true %.4g (%.3f×)", sigma, est / seeds,
+                truth / seeds, est / truth);
+    return est / truth;
+}
+
+/* 96×72: a light pattern of amplitude 0.5, period 12 pixels, that the
+ * features do not show. */
+static synthetic make_patterned_96x72(double sigma, uint64_t seed)
+{
+    return make_patterned(96, 72, sigma, 0.5, 12.0, seed);
+}
+
+/* 96×72: the features explain the image. */
+static synthetic make_explained_96x72(double sigma, uint64_t seed)
+{
+    return make_synthetic(96, 72, 37, sigma, seed);
+}
+
 /* The reported error where the denoiser's error is mostly bias (a pattern
  * in the light that the features do not show, amplitude 0.5, period 12
  * pixels): rt_denoised_relmse is within ±30 % of the true relMSE of the
@@ -427,22 +465,8 @@ Test(denoise, estimated_relmse_matches_true_relmse_where_error_is_bias)
 {
     const double sigmas[] = {1.0, 0.5, 0.25, 0.1};
     for (size_t i = 0; i < sizeof sigmas / sizeof sigmas[0]; i++) {
-        double est = 0.0, truth = 0.0;
-        for (uint64_t seed = 40; seed < 44; seed++) {
-            synthetic s = make_patterned(96, 72, sigmas[i], 0.5, 12.0, seed);
-            float *e = malloc(96 * 72 * sizeof(float));
-            cr_assert(e);
-            float *out = denoise(&s, 2, e);
-            est += rt_denoised_relmse(out, e, 96, 72);
-            truth += luminance_relmse(out, &s);
-            free(e);
-            free(out);
-            synthetic_free(&s);
-        }
-        cr_log_info("σ %.2f: estimated relMSE %.4g, true %.4g (%.3f×)", sigmas[i], est / 4,
-                    truth / 4, est / truth);
-        cr_assert(est > 0.7 * truth && est < 1.3 * truth, "σ %.2f: estimated %.4g, true %.4g",
-                  sigmas[i], est / 4, truth / 4);
+        double ratio = estimated_over_true(make_patterned_96x72, sigmas[i], 40, 4);
+        cr_assert(ratio > 0.7 && ratio < 1.3, "σ %.2f: estimated / true %.3f", sigmas[i], ratio);
     }
 }
 
@@ -457,22 +481,8 @@ Test(denoise, estimated_relmse_tracks_true_relmse_when_nearly_exact)
 {
     const double sigmas[] = {1.0, 0.5, 0.3, 0.1};
     for (size_t i = 0; i < sizeof sigmas / sizeof sigmas[0]; i++) {
-        double est = 0.0, truth = 0.0;
-        for (uint64_t seed = 20; seed < 28; seed++) {
-            synthetic s = make_synthetic(96, 72, 37, sigmas[i], seed);
-            float *e = malloc(96 * 72 * sizeof(float));
-            cr_assert(e);
-            float *out = denoise(&s, 2, e);
-            est += rt_denoised_relmse(out, e, 96, 72);
-            truth += luminance_relmse(out, &s);
-            free(e);
-            free(out);
-            synthetic_free(&s);
-        }
-        cr_log_info("σ %.2f: estimated relMSE %.4g, true %.4g (%.3f×)", sigmas[i], est / 8,
-                    truth / 8, est / truth);
-        cr_assert(est > 0.5 * truth && est < 2.0 * truth, "σ %.2f: estimated %.4g, true %.4g",
-                  sigmas[i], est / 8, truth / 8);
+        double ratio = estimated_over_true(make_explained_96x72, sigmas[i], 20, 8);
+        cr_assert(ratio > 0.5 && ratio < 2.0, "σ %.2f: estimated / true %.3f", sigmas[i], ratio);
     }
 }
 
