@@ -93,7 +93,7 @@ all: $(PROGRAMS)
 # Debian packages, installed only when missing (apt-get as root, else sudo).
 BUILD_PKGS := gcc libc6-dev make pkg-config libcjson-dev libstb-dev libassimp-dev libopenexr-dev
 VIEWER_PKGS := libglfw3-dev libgl-dev
-TEST_PKGS  := g++ clang libcriterion-dev libosmesa6-dev xvfb xauth xdotool libclang-rt-14-dev libopenmpi-dev openmpi-bin
+TEST_PKGS  := g++ clang libcriterion-dev libosmesa6-dev xvfb xauth xdotool libclang-rt-14-dev libopenmpi-dev openmpi-bin procps
 BENCH_PKGS := povray gnuplot-nox valgrind libembree-dev
 # Blender's Cycles, the independent reference renderer of `make bench-cycles` only.
 CYCLES_PKGS := blender
