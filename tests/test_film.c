@@ -208,6 +208,11 @@ Test(film, the_self_decided_rule_fails_the_same_check, .timeout = 300)
      * pixel's own samples) is too dark by more than the tolerance. */
     rt_scene scene;
     load(&scene, "scenes/smallpt.json", 64, 48, 128);
+    /* Without its light paths: the old rule's bias comes from rare bright
+     * samples (a pixel that has not met one yet looks converged), which
+     * smallpt's light paths have made rare (with them the old rule reads
+     * within its error bars; without, −2.6 % ± 0.38 %). */
+    scene.integrator.caustics = false;
     rt_render_stats st;
     bool splats;
     double *uniform = render_means(&scene, &st, &splats);

@@ -264,6 +264,73 @@ Test(transport, caustic_connections_agree_with_eye_paths_alone_on_cornell, .time
     pixel_stats_free(&s[1]);
 }
 
+/* smallpt at 48×36: the ceiling's rows, less the light's cap (rows 4–6,
+ * columns 18–29) and the columns around it. */
+static bool smallpt_ceiling(int x, int y) { return y < 4 || (y < 9 && (x < 16 || x >= 32)); }
+
+/* Over the pixels `in` selects, channel 1: the relative difference of the
+ * two renders' sums, its standard deviation, and each render's relative
+ * variance per sample (as relative_variance). */
+static void compare_ceiling(const pixel_stats s[2], double *difference, double *sigma,
+                            double relative_variance_of[2])
+{
+    double d = 0.0, v = 0.0, base = 0.0, rel[2] = {0.0, 0.0};
+    int n = 0;
+    for (int y = 0; y < s[0].height; y++)
+        for (int x = 0; x < s[0].width; x++) {
+            if (!smallpt_ceiling(x, y))
+                continue;
+            int i = 3 * (y * s[0].width + x) + 1;
+            d += s[1].mean[i] - s[0].mean[i];
+            base += s[0].mean[i];
+            v += (s[0].variance[i] + s[1].variance[i]) / s[0].samples;
+            for (int k = 0; k < 2; k++)
+                rel[k] += s[k].variance[i] / (s[k].mean[i] * s[k].mean[i] + 1e-2);
+            n++;
+        }
+    *difference = d / base;
+    *sigma = sqrt(v) / base;
+    relative_variance_of[0] = rel[0] / n;
+    relative_variance_of[1] = rel[1] / n;
+}
+
+Test(transport, second_chain_light_paths_agree_with_eye_paths_alone_on_smallpt, .timeout = 300)
+{
+    /* smallpt's ceiling sees the glass ball's floor caustic through the
+     * ball (paths x z2 S S z1 S S L): only the eye path and the light path
+     * extended through z1 make them, and they are a few % of the ceiling's
+     * light. Measured when wrong (one light path per sample, 1024 spp): with
+     * the eye paths' weight left at 1 (both count the paths) the ceiling
+     * reads +4.9 % (6.3σ); with the extended light paths dropped but their
+     * share taken from the eye paths, −4.9 % (7.5σ); right, −0.14 % (0.2σ).
+     * The grid checks the rest of the image. The ceiling's variance must fall
+     * well below the eye paths' (0.20× measured, 0.65× asked). */
+    pixel_stats s[2];
+    for (int caustics = 0; caustics < 2; caustics++) {
+        rt_scene scene;
+        load(&scene, "scenes/smallpt.json");
+        scene.width = 48;
+        scene.height = 36;
+        scene.integrator.caustics = caustics;
+        scene.integrator.caustic_paths = 1.0; /* the light paths' largest share */
+        render_stats(&scene, 1024, &s[caustics]);
+        rt_scene_free(&scene);
+    }
+    expect_regions_agree(s, 3, K_SIGMA, (const char *const[]){"eye paths", "with light paths"});
+    double difference, sigma, variance[2];
+    compare_ceiling(s, &difference, &sigma, variance);
+    cr_expect_lt(fabs(difference), K_SIGMA * sigma, "ceiling: with light paths %+.4f of the eye paths' (σ %.4f)",
+                 difference, sigma);
+    cr_expect_lt(variance[1], 0.65 * variance[0],
+                 "ceiling: relative variance per sample %.4g with light paths, %.4g without", variance[1],
+                 variance[0]);
+    printf("light paths on smallpt 48x36: ceiling %+.4f (σ %.4f) of the eye paths', relative variance per "
+           "sample %.4g, without %.4g\n",
+           difference, sigma, variance[1], variance[0]);
+    pixel_stats_free(&s[0]);
+    pixel_stats_free(&s[1]);
+}
+
 static rt_renderer *renderer_for(const rt_scene *scene, int threads)
 {
     rt_renderer *r;

@@ -69,20 +69,39 @@ void caustic_paths_init(caustic_paths *c, const rt_scene *scene, const area_ligh
                         int light_count, int max_depth, double trace_probability);
 
 /* The end of a light path: a non-specular point z reached from the light
- * through `chain` specular vertices. */
+ * through `chain` scattering events (the specular vertices, and for a
+ * path extended through a first diffuse point z1, z1 and the specular
+ * vertices on each side of it). */
 typedef struct light_vertex {
     hit h;
     rt_vec3 wi;      /* unit, from z back along the path toward the light */
     rt_vec3 beta;    /* flux weight: L_e / density */
-    double density;  /* pair probability · point pdf · direction pdf / cos at the light */
+    double density;  /* pair probability · point pdf · direction pdf / cos at the light,
+                      * for an extended path times z1's light_over_eye_pdf */
     int chain;
 } light_vertex;
 
-/* Traces one light path with the sample's own stream of numbers; false if
- * it ends nowhere a connection could use. */
-bool caustic_path_trace(const caustic_paths *c, const scene_geometry *g, const rt_scene *scene,
-                        const area_light *lights, const sampler *s, double time,
-                        light_vertex *out, uint64_t *rays);
+/* The light paths' ends: z1 of L S+ z1, and z2 of L S+ z1 S+ z2 when z1's
+ * diffuse bounce went on through a second specular chain. */
+#define CAUSTIC_MAX_VERTICES 2
+
+/* Traces one light path with the sample's own stream of numbers: how many
+ * of its ends (0 to CAUSTIC_MAX_VERTICES, in out[]) a connection can use. */
+int caustic_path_trace(const caustic_paths *c, const scene_geometry *g, const rt_scene *scene,
+                       const area_light *lights, const sampler *s, double time,
+                       light_vertex out[CAUSTIC_MAX_VERTICES], uint64_t *rays);
+
+/* A light path's diffuse bounce at z1 (between the chain toward the light
+ * and the chain toward z2) is drawn from the light's side; the eye path
+ * that makes the same path draws it the other way. This is the ratio of
+ * the two per projected solid angle, (pdf(to_eye | to_light) / cos_eye) /
+ * (pdf(to_light | to_eye) / cos_light), with geometric cosines: the factor
+ * z1 puts into the light path's density. 0 when the light path cannot
+ * bounce there (a specular lobe, a side where the shading normal
+ * disagrees, light going through the surface); INFINITY when only the light
+ * path can. `shading` is z1's shading normal as the hit gave it. */
+double caustic_bounce_ratio(const rt_material *m, const hit *z1, rt_vec3 shading, rt_vec3 to_light,
+                            rt_vec3 to_eye);
 
 /* The density `density` above of a light path that left light `light` at y
  * in `direction` and first met sphere `sphere`; 0 if light paths never do. */

@@ -21,6 +21,10 @@ enum {
     DIM_CHAIN = 6
 };
 
+/* … and of its diffuse bounce's stream (extend_light_path), whose second
+ * chain reads DIM_CHAIN + k of the same stream. */
+enum { DIM_BOUNCE_U = 0, DIM_BOUNCE_V = 1, DIM_BOUNCE_LOBE = 2 };
+
 static bool on_caps(const caustic_pair *p, rt_vec3 n)
 {
     for (int i = 0; i < p->cap_count; i++)
@@ -29,10 +33,23 @@ static bool on_caps(const caustic_pair *p, rt_vec3 n)
     return true;
 }
 
+/* Adds a cap; when the list is full, it replaces the largest cap after the
+ * first (the side facing the sphere) if it is smaller: the small caps are
+ * the ones that bound the light paths' start (smallpt's light is cut by
+ * four walls and the ceiling, and only the ceiling's cap, a 3.6e-3 share of
+ * the facing side, is where paths can leave the light). */
 static void add_cap(caustic_pair *p, rt_vec3 axis, double cos_min)
 {
-    if (p->cap_count < CAUSTIC_MAX_CAPS)
+    if (p->cap_count < CAUSTIC_MAX_CAPS) {
         p->caps[p->cap_count++] = (light_cap){axis, cos_min};
+        return;
+    }
+    int largest = 1;
+    for (int i = 2; i < p->cap_count; i++)
+        if (p->caps[i].cos_min < p->caps[largest].cos_min)
+            largest = i;
+    if (cos_min > p->caps[largest].cos_min)
+        p->caps[largest] = (light_cap){axis, cos_min};
 }
 
 /* The caps of `light` that can send light straight to sphere `target`:
@@ -158,12 +175,113 @@ static rt_vec3 frame_to_world(rt_vec3 axis, rt_vec3 local)
         vec3_add(vec3_add(vec3_scale(t, local.x), vec3_scale(b, local.y)), vec3_scale(axis, local.z)));
 }
 
-bool caustic_path_trace(const caustic_paths *c, const scene_geometry *g, const rt_scene *scene,
-                        const area_light *lights, const sampler *s, double time,
-                        light_vertex *out, uint64_t *rays)
+/* Follows a specular chain from `ray` to the first non-specular point,
+ * multiplying *beta by the chain's weights; its Fresnel choices read
+ * DIM_CHAIN + k of s. The chain must start on sphere `first` (−1: on any
+ * specular surface) and have 1 to `limit` vertices; false otherwise or if
+ * the path leaves the scene. */
+static bool follow_chain(const scene_geometry *g, const rt_scene *scene, const sampler *s,
+                         rt_ray ray, int first, int limit, light_vertex *end, uint64_t *rays)
+{
+    for (int chain = 0;; chain++) {
+        (*rays)++;
+        hit h;
+        if (!scene_intersect(g, &ray, 0.0, INFINITY, &h))
+            return false;
+        if (chain == 0 && first >= 0 && (h.kind != HIT_SPHERE || h.object != first))
+            return false; /* another object first: that pair's path, not this one's */
+        rt_material textured;
+        const rt_material *m = hit_material(scene, &h, &textured);
+        rt_vec3 wo = vec3_neg(ray.direction);
+        if (!material_is_delta(m)) {
+            end->h = h;
+            end->wi = wo;
+            end->chain = chain;
+            return chain > 0;
+        }
+        if (chain == limit)
+            return false;
+        h.shading = hit_shading_normal(&h, wo);
+        bsdf_sample bs;
+        shading_frame frame = material_frame(m, h.shading, h.tangent);
+        if (!material_sample(m, wo, &frame, 0.5, 0.5, sampler_get(s, DIM_CHAIN + chain), &bs))
+            return false;
+        end->beta = vec3_mul(end->beta, bs.weight);
+        rt_vec3 n_facing = vec3_dot(h.normal, ray.direction) < 0.0 ? h.normal : vec3_neg(h.normal);
+        bool same_side = vec3_dot(bs.direction, n_facing) > 0.0;
+        ray.origin = offset_origin(h.point, same_side ? n_facing : vec3_neg(n_facing), h.scale);
+        ray.direction = bs.direction;
+    }
+}
+
+double caustic_bounce_ratio(const rt_material *m, const hit *z1, rt_vec3 shading, rt_vec3 to_light,
+                            rt_vec3 to_eye)
+{
+    double cos_light = vec3_dot(to_light, z1->normal), cos_eye = vec3_dot(to_eye, z1->normal);
+    if (material_is_delta(m) || !((cos_light > 0.0) == (cos_eye > 0.0)) || cos_light == 0.0 ||
+        cos_eye == 0.0 || !shading_side_agrees(z1, shading, to_light) ||
+        !shading_side_agrees(z1, shading, to_eye))
+        return 0.0;
+    shading_frame frame = material_frame(m, shading, z1->tangent);
+    double pdf_light = material_pdf(m, to_light, to_eye, &frame);
+    double pdf_eye = material_pdf(m, to_eye, to_light, &frame);
+    if (!(pdf_light > 0.0))
+        return 0.0;
+    if (!(pdf_eye > 0.0))
+        return INFINITY;
+    return (pdf_light / fabs(cos_eye)) / (pdf_eye / fabs(cos_light));
+}
+
+/* Stream of a light path's diffuse bounce and second chain (sampler_stream). */
+#define SECOND_CHAIN_STREAM 0x5a325332u
+
+/* The light path on from its end z1: a diffuse bounce drawn by z1's BSDF
+ * from the light's side, then a second specular chain to z2. Radiance
+ * leaving z1 toward the chain is f·|cos_s θ_light| · beta / cos θ_light
+ * (the flux crossed the geometric surface), and the bounce's density
+ * pdf / cos θ_eye turns it into flux at z2; the density gains z1's
+ * caustic_bounce_ratio, so that the MIS ratio against the eye path keeps the
+ * form of the one-chain path's (integrator_path.c). */
+static bool extend_light_path(const caustic_paths *c, const scene_geometry *g, const rt_scene *scene,
+                              const sampler *s, double time, const light_vertex *z1, hit z1_hit,
+                              light_vertex *out, uint64_t *rays)
+{
+    int limit = c->max_chain - 1 - z1->chain;
+    if (limit < 1)
+        return false;
+    rt_material textured;
+    const rt_material *m = hit_material(scene, &z1_hit, &textured);
+    sampler bounce = sampler_stream(s, SECOND_CHAIN_STREAM);
+    double u, v;
+    sampler_get2(&bounce, DIM_BOUNCE_U, &u, &v);
+    shading_frame frame = material_frame(m, z1_hit.shading, z1_hit.tangent);
+    bsdf_sample bs;
+    if (!material_sample(m, z1->wi, &frame, u, v, sampler_get(&bounce, DIM_BOUNCE_LOBE), &bs) ||
+        bs.specular)
+        return false;
+    double ratio = caustic_bounce_ratio(m, &z1_hit, z1_hit.shading, z1->wi, bs.direction);
+    if (!(ratio > 0.0))
+        return false;
+    double cos_light = fabs(vec3_dot(z1->wi, z1_hit.normal));
+    double cos_eye = fabs(vec3_dot(bs.direction, z1_hit.normal));
+    rt_vec3 f = material_eval(m, bs.direction, z1->wi, &frame);
+    out->beta = vec3_scale(vec3_mul(f, z1->beta), cos_eye / (cos_light * material_pdf(m, z1->wi, bs.direction, &frame)));
+    out->density = z1->density * ratio;
+    rt_vec3 n_facing = vec3_dot(z1_hit.normal, bs.direction) > 0.0 ? z1_hit.normal : vec3_neg(z1_hit.normal);
+    rt_ray ray = {offset_origin(z1_hit.point, n_facing, z1_hit.scale), bs.direction, time};
+    if (!follow_chain(g, scene, &bounce, ray, -1, limit, out, rays))
+        return false;
+    out->h.shading = hit_shading_normal(&out->h, out->wi);
+    out->chain += 1 + z1->chain;
+    return true;
+}
+
+int caustic_path_trace(const caustic_paths *c, const scene_geometry *g, const rt_scene *scene,
+                       const area_light *lights, const sampler *s, double time,
+                       light_vertex out[CAUSTIC_MAX_VERTICES], uint64_t *rays)
 {
     if (sampler_get(s, DIM_TRACE) >= c->trace_probability)
-        return false;
+        return 0;
     double pick = sampler_get(s, DIM_PAIR_PICK);
     int k = 0;
     while (k < c->pair_count - 1 && pick >= c->pairs[k].cumulative)
@@ -177,7 +295,7 @@ bool caustic_path_trace(const caustic_paths *c, const scene_geometry *g, const r
     const light_cap *cap = &p->caps[p->sampled_cap];
     rt_vec3 n = frame_to_world(cap->axis, sample_cone(u, v, 1.0 - cap->cos_min));
     if (!on_caps(p, n))
-        return false; /* a part another sphere hides */
+        return 0; /* a part another sphere hides */
     rt_vec3 y = vec3_madd(light->center, n, light->radius);
     rt_vec3 axis;
     double one_minus_cos;
@@ -186,40 +304,16 @@ bool caustic_path_trace(const caustic_paths *c, const scene_geometry *g, const r
     rt_vec3 direction = frame_to_world(axis, sample_cone(u, v, one_minus_cos));
     double cos_y = vec3_dot(n, direction);
     if (!(cos_y > 0.0))
-        return false;
-    out->density = c->trace_probability * p->probability * p->cap_pdf * cone_pdf / cos_y;
-    out->beta = vec3_scale(light->radiance, 1.0 / out->density);
-
+        return 0;
+    light_vertex *z1 = &out[0];
+    z1->density = c->trace_probability * p->probability * p->cap_pdf * cone_pdf / cos_y;
+    z1->beta = vec3_scale(light->radiance, 1.0 / z1->density);
     rt_ray ray = {offset_origin(y, n, vec3_max_abs(light->center) + light->radius), direction, time};
-    for (int chain = 0;; chain++) {
-        (*rays)++;
-        hit h;
-        if (!scene_intersect(g, &ray, 0.0, INFINITY, &h))
-            return false;
-        if (chain == 0 && (h.kind != HIT_SPHERE || h.object != p->sphere))
-            return false; /* another object first: that pair's path, not this one's */
-        rt_material textured;
-        const rt_material *m = hit_material(scene, &h, &textured);
-        rt_vec3 wo = vec3_neg(ray.direction);
-        h.shading = hit_shading_normal(&h, wo);
-        if (!material_is_delta(m)) {
-            out->h = h;
-            out->wi = wo;
-            out->chain = chain;
-            return chain > 0;
-        }
-        if (chain == c->max_chain)
-            return false;
-        bsdf_sample bs;
-        shading_frame frame = material_frame(m, h.shading, h.tangent);
-        if (!material_sample(m, wo, &frame, 0.5, 0.5, sampler_get(s, DIM_CHAIN + chain), &bs))
-            return false;
-        out->beta = vec3_mul(out->beta, bs.weight);
-        rt_vec3 n_facing = vec3_dot(h.normal, ray.direction) < 0.0 ? h.normal : vec3_neg(h.normal);
-        bool same_side = vec3_dot(bs.direction, n_facing) > 0.0;
-        ray.origin = offset_origin(h.point, same_side ? n_facing : vec3_neg(n_facing), h.scale);
-        ray.direction = bs.direction;
-    }
+    if (!follow_chain(g, scene, s, ray, p->sphere, c->max_chain, z1, rays))
+        return 0;
+    hit z1_hit = z1->h; /* its shading normal as the hit gave it */
+    z1->h.shading = hit_shading_normal(&z1->h, z1->wi);
+    return 1 + extend_light_path(c, g, scene, s, time, z1, z1_hit, &out[1], rays);
 }
 
 double caustic_density(const caustic_paths *c, const area_light *lights, int light, int sphere,

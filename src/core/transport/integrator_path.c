@@ -155,12 +155,20 @@ static rt_vec3 next_event(const render_context *ctx, const hit *h, const shading
 /* Stream of a sample's light path (sampler_stream). */
 #define CAUSTIC_STREAM 0x4c505448u
 
-/* P_eye / P_light for a path x z S+ L: the eye path draws z from x and the
- * chain's first direction from z; the light path draws its start and first
- * direction (`density`); the chain's Jacobian is common to both. */
-static double caustic_ratio(double eye_pdf, double z_pdf, double distance2, double density)
+/* The eye path's share of P_eye / P_light for a path x z S+ L (Veach 1997,
+ * §10.2, with the specular chain's generalized geometry term G): the eye
+ * path draws z from x with area density x_pdf·cos θ_x/|x − z|² (cos at z
+ * toward x) and the chain's first direction with z_pdf, which reaches the
+ * light with area density z_pdf·G/cos θ_chain; the light path draws its
+ * start and direction (`density` = area pdf · direction pdf / cos at the
+ * light) and reaches z with density · G/cos... per area. G cancels, leaving
+ * this factor over the light path's density. Geometric cosines; for a
+ * camera seeing z, x_density is the camera's per unit area (camera_density)
+ * and the same form holds. */
+static double caustic_eye_factor(double x_density, double cos_toward_x, double z_pdf,
+                                 double cos_toward_chain)
 {
-    return eye_pdf * z_pdf / (distance2 * density);
+    return x_density * cos_toward_x * z_pdf / cos_toward_chain;
 }
 
 /* True if nothing blocks the segment between two offset points (a shadow
@@ -220,7 +228,8 @@ static rt_vec3 caustic_connect(const render_context *ctx, const hit *h, const sh
     rt_vec3 target = offset_origin(lv->h.point, facing_normal(lv->h.normal, dir), lv->h.scale);
     if (!segment_clear(ctx, origin, target, h->time, rays))
         return zero;
-    double r = caustic_ratio(material_pdf(m, wo, dir, frame), z_pdf, d2, lv->density);
+    double cos_zx = fabs(vec3_dot(wo_z, lv->h.normal));
+    double r = caustic_eye_factor(material_pdf(m, wo, dir, frame) / d2, cos_zx, z_pdf, cos_wi) / lv->density;
     double weight = 1.0 / (1.0 + r * r);
     double geometry = fabs(vec3_dot(wo_z, lv->h.normal)) / (d2 * cos_wi);
     return vec3_scale(vec3_mul(vec3_mul(f_x, f_z), lv->beta), geometry * weight);
@@ -228,9 +237,8 @@ static rt_vec3 caustic_connect(const render_context *ctx, const hit *h, const sh
 
 /* The density, per unit area at p, with which the camera's samples (over
  * all pixels, as many per pixel as light paths per pixel) reach p:
- * d²/(W·H·r²·cos³θ) for image distance d in pixels, times p's cosine. The
- * cosine cancels against the light path's and is left out, as in
- * caustic_ratio. */
+ * d²/(W·H·r²·cos³θ) for image distance d in pixels, times p's cosine,
+ * which caustic_eye_factor multiplies in. */
 static double camera_density(const camera_frame *cam, const rt_scene *scene, rt_vec3 p,
                              double *r2_out, double *cos_out)
 {
@@ -278,7 +286,8 @@ static void caustic_splat(const render_context *ctx, const light_vertex *lv, uin
     rt_vec3 origin = offset_origin(lv->h.point, facing_normal(lv->h.normal, dir), lv->h.scale);
     if (!segment_clear(ctx, origin, start, lv->h.time, rays))
         return;
-    double ratio = density * z_pdf / lv->density;
+    double ratio = caustic_eye_factor(density, fabs(vec3_dot(wo_z, lv->h.normal)), z_pdf, cos_wi) /
+                   lv->density;
     double weight = 1.0 / (1.0 + ratio * ratio);
     /* Importance of a pinhole in pixel units, d²/(r²cos³θ), and |cos| at z:
      * then one share of the W·H light paths a sample index has. */
@@ -327,25 +336,29 @@ rt_vec3 integrator_path(const render_context *ctx, const camera_sample *camera,
     int object_before = -1;
     /* Caustic connections: the sample's light path, and for a chain z S+
      * the eye path is following, P_eye/P_light's known factors. */
-    light_vertex lv;
-    bool have_light_vertex = false;
+    light_vertex lv[CAUSTIC_MAX_VERTICES];
+    int light_vertex_count = 0;
     if (ctx->caustics.pair_count > 0) {
         /* Hashed numbers: stratifying the light paths measured no better
          * (relMSE 0.0486 either way on cornell at 16 spp) and Sobol
          * coordinates cost ~3× a hash. */
         sampler ls = sampler_stream(s, CAUSTIC_STREAM);
         ls.type = RT_SAMPLER_INDEPENDENT;
-        have_light_vertex = caustic_path_trace(&ctx->caustics, &ctx->geometry, scene,
-                                               ctx->area_lights, &ls, camera_ray->time, &lv, rays);
-        if (have_light_vertex && splats)
-            caustic_splat(ctx, &lv, s->index, splats, rays);
+        light_vertex_count = caustic_path_trace(&ctx->caustics, &ctx->geometry, scene,
+                                                ctx->area_lights, &ls, camera_ray->time, lv, rays);
+        for (int k = 0; splats && k < light_vertex_count; k++)
+            caustic_splat(ctx, &lv[k], s->index, splats, rays);
     }
     /* Feature buffers (path_features.c): zero unless a vertex records them. */
     bool features_pending = features != NULL;
     if (features)
         *features = (path_features){{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, 0.0};
     bool caustic_chain = false;    /* at a chain z S+ that a connection could make */
-    double caustic_factor = 0.0;   /* eye pdf of z · pdf of z's direction / |x − z|² */
+    double caustic_factor = 0.0;   /* eye density of z · z's direction's pdf / cos (caustic_ratio) */
+    bool caustic_chain2 = false;   /* at a chain z2 S+ z1 S+ that one could make */
+    double caustic_factor2 = 0.0;  /* caustic_factor at z2 / z1's caustic_bounce_ratio */
+    int chain_before_z1 = 0;       /* specular vertices between z2 and z1 */
+    int delta_run = 0;             /* specular vertices since the last other one */
     bool diffuse_before = false;   /* the previous vertex was diffuse */
     rt_vec3 diffuse_point = ray.origin;
     /* max_depth counts scattering events, as in pbrt: 1 is direct light. The
@@ -384,14 +397,19 @@ rt_vec3 integrator_path(const render_context *ctx, const camera_sample *camera,
                                                  ray.direction, h.point) *
                                    light_set_pmf(&ctx->lights, point_before, normal_before, light);
                 weight = power_heuristic(bsdf_pdf_before, light_pdf);
-            } else if (caustic_chain && specular_before && light >= 0 &&
+            } else if ((caustic_chain || caustic_chain2) && specular_before && light >= 0 &&
                        light < ctx->lights.sphere_count &&
                        vec3_dot(ray.direction, h.normal) < 0.0) {
-                double density = caustic_density(&ctx->caustics, ctx->area_lights, light,
-                                                 object_before, h.point, vec3_neg(ray.direction),
-                                                 scene);
+                /* A light path could have made this path only within its
+                 * chain limit (caustic_paths.max_chain). */
+                int events = caustic_chain ? delta_run : chain_before_z1 + 1 + delta_run;
+                double density = events > ctx->caustics.max_chain
+                                     ? 0.0
+                                     : caustic_density(&ctx->caustics, ctx->area_lights, light,
+                                                       object_before, h.point,
+                                                       vec3_neg(ray.direction), scene);
                 if (density > 0.0) {
-                    double r = caustic_factor / density;
+                    double r = (caustic_chain ? caustic_factor : caustic_factor2) / density;
                     weight = r * r / (1.0 + r * r);
                 }
             }
@@ -400,6 +418,7 @@ rt_vec3 integrator_path(const render_context *ctx, const camera_sample *camera,
         if (bounce == ctx->plan.max_depth)
             break;
         rt_vec3 wo = vec3_neg(ray.direction);
+        rt_vec3 shading_as_hit = h.shading;
         h.shading = hit_shading_normal(&h, wo);
         rt_vec3 n_facing = facing_normal(h.normal, ray.direction);
         shading_frame frame = material_frame(m, h.shading, h.tangent);
@@ -407,10 +426,10 @@ rt_vec3 integrator_path(const render_context *ctx, const camera_sample *camera,
             radiance = vec3_add(radiance, vec3_mul(throughput, next_event(ctx, &h, &frame, wo, n_facing, m,
                                                                            s, bounce, rays)));
         /* Events: this vertex's bounce + 1, then z, then the chain. */
-        if (have_light_vertex && !material_is_delta(m) &&
-            bounce + 2 + lv.chain <= ctx->plan.max_depth)
-            radiance = vec3_add(radiance,
-                                vec3_mul(throughput, caustic_connect(ctx, &h, &frame, wo, m, &lv, rays)));
+        for (int k = 0; k < light_vertex_count && !material_is_delta(m); k++)
+            if (bounce + 2 + lv[k].chain <= ctx->plan.max_depth)
+                radiance = vec3_add(radiance, vec3_mul(throughput, caustic_connect(ctx, &h, &frame, wo, m,
+                                                                                   &lv[k], rays)));
         bsdf_sample bs;
         double lobe = material_needs_lobe_pick(m) ? sampler_get(s, bounce_dim(bounce, DIM_LOBE_PICK)) : 0.0;
         if (!material_sample(m, wo, &frame, u, v, lobe, &bs))
@@ -427,18 +446,33 @@ rt_vec3 integrator_path(const render_context *ctx, const camera_sample *camera,
             throughput = vec3_scale(throughput, 1.0 / survive);
         }
         if (!material_is_delta(m)) {
-            caustic_chain = diffuse_before;
-            if (bounce == 0 && splats && ctx->caustics.pair_count > 0) {
+            /* z1 of x z2 S+ z1 S+ L, whose z2 (where caustic_chain was set)
+             * an extended light path reaches: z1's bounce drawn the other way. */
+            caustic_chain2 = false;
+            if (caustic_chain && !diffuse_before && !bs.specular) {
+                double ratio = caustic_bounce_ratio(m, &h, shading_as_hit, bs.direction, wo);
+                caustic_chain2 = ratio > 0.0;
+                caustic_factor2 = caustic_factor / ratio;
+                chain_before_z1 = delta_run;
+            }
+            /* A specular lobe's direction (a smooth coat) is one the light
+             * path's connection, which evaluates the rest, never takes. */
+            caustic_chain = diffuse_before && !bs.specular;
+            if (bounce == 0 && splats && ctx->caustics.pair_count > 0 && !bs.specular) {
                 /* z seen by the camera: its pdf is the camera's density. */
                 double r2, cos_theta;
-                caustic_factor = camera_density(&ctx->camera, scene, h.point, &r2, &cos_theta) * bs.pdf;
+                caustic_factor = caustic_eye_factor(
+                    camera_density(&ctx->camera, scene, h.point, &r2, &cos_theta),
+                    fabs(vec3_dot(wo, h.normal)), bs.pdf, fabs(vec3_dot(bs.direction, h.normal)));
                 caustic_chain = caustic_factor > 0.0;
             } else if (caustic_chain)
-                caustic_factor = bsdf_pdf_before * bs.pdf /
-                                 vec3_norm2(vec3_sub(h.point, diffuse_point));
+                caustic_factor = caustic_eye_factor(
+                    bsdf_pdf_before / vec3_norm2(vec3_sub(h.point, diffuse_point)),
+                    fabs(vec3_dot(wo, h.normal)), bs.pdf, fabs(vec3_dot(bs.direction, h.normal)));
             diffuse_point = h.point;
         }
         diffuse_before = !material_is_delta(m);
+        delta_run = diffuse_before ? 0 : delta_run + 1;
         bool same_side = vec3_dot(bs.direction, n_facing) > 0.0;
         /* next_event samples lights on wo's side only: an emitter reached
          * through the surface (rough glass) is this sample's alone. */
