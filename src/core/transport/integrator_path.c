@@ -156,15 +156,15 @@ static rt_vec3 next_event(const render_context *ctx, const hit *h, const shading
 #define CAUSTIC_STREAM 0x4c505448u
 
 /* The eye path's share of P_eye / P_light for a path x z S+ L (Veach 1997,
- * §10.2, with the specular chain's generalized geometry term G): the eye
- * path draws z from x with area density x_pdf·cos θ_x/|x − z|² (cos at z
- * toward x) and the chain's first direction with z_pdf, which reaches the
- * light with area density z_pdf·G/cos θ_chain; the light path draws its
- * start and direction (`density` = area pdf · direction pdf / cos at the
- * light) and reaches z with density · G/cos... per area. G cancels, leaving
- * this factor over the light path's density. Geometric cosines; for a
- * camera seeing z, x_density is the camera's per unit area (camera_density)
- * and the same form holds. */
+ * §8.2 and §10.2; G is the specular chain's generalized geometry term, the
+ * same both ways). The eye path draws z from x with area density
+ * x_pdf·cos θ_x/|x − z|² (cos θ_x at z toward x) and the chain's first
+ * direction with solid-angle pdf z_pdf, which reaches the light with area
+ * density z_pdf·G/cos θ_chain; the light path draws its start and direction
+ * with `density` (area pdf · direction pdf / cos at the light) and reaches z
+ * with area density density·G. G cancels: P_eye / P_light is this factor
+ * over the light path's density. Geometric cosines; for the camera seeing
+ * z, x_density is the camera's per unit area (camera_density). */
 static double caustic_eye_factor(double x_density, double cos_toward_x, double z_pdf,
                                  double cos_toward_chain)
 {
@@ -354,7 +354,7 @@ rt_vec3 integrator_path(const render_context *ctx, const camera_sample *camera,
     if (features)
         *features = (path_features){{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, 0.0};
     bool caustic_chain = false;    /* at a chain z S+ that a connection could make */
-    double caustic_factor = 0.0;   /* eye density of z · z's direction's pdf / cos (caustic_ratio) */
+    double caustic_factor = 0.0;   /* caustic_eye_factor at z */
     bool caustic_chain2 = false;   /* at a chain z2 S+ z1 S+ that one could make */
     double caustic_factor2 = 0.0;  /* caustic_factor at z2 / z1's caustic_bounce_ratio */
     int chain_before_z1 = 0;       /* specular vertices between z2 and z1 */
