@@ -337,7 +337,8 @@ typedef struct rt_integrator {
     rt_light_selection light_selection; /* path: how NEE picks an area light */
     bool caustics;        /* path, with light_sampling: connect eye paths to light paths that
                              leave an area light through mirror or glass spheres */
-    double caustic_paths; /* share of samples that trace such a light path, in (0, 1] */
+    double caustic_paths; /* share of samples that trace such a light path, in (0, 1];
+                             0.25 unless the scene says (README "Caustics") */
     rt_sampler_type sampler;
     rt_filter_type filter;
     bool jitter;          /* direct: antialiasing jitter (forces several samples) */

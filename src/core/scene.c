@@ -23,7 +23,7 @@ void rt_scene_init(rt_scene *scene)
         .rr_depth = 4,
         .light_sampling = true,
         .caustics = true,
-        .caustic_paths = 1.0,
+        .caustic_paths = 0.25,
         .sampler = RT_SAMPLER_SOBOL,
         .filter = RT_FILTER_BOX,
         .jitter = false,
