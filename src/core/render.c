@@ -81,18 +81,23 @@ static void filter_offset(const render_context *ctx, const sampler *s, double *d
         *dx = 0.5 + sample_gaussian(u);
         *dy = 0.5 + sample_gaussian(v);
         return;
-    case RT_FILTER_SMALLPT:
-        /* smallpt takes its 2×2 sub-pixels in turn, every 4 samples, and so
-         * does each half of the samples (the even and the odd indices, the
-         * film's RT_AOV_HALF_*) every 4 of its own: sample i is sub-pixel
-         * (k & 1, (k >> 1 ^ i) & 1), k = i/2. Taking the column from i & 1
-         * put the even samples in the left column and the odd ones in the
-         * right: each half then estimated its own column, not the pixel, and
-         * (a − b)²/4 read the columns' difference as noise (1.29× the true
-         * variance of smallpt at 512 spp). */
-        *dx = 0.5 + sample_smallpt(u, (int)((s->index >> 1) & 1u));
-        *dy = 0.5 + sample_smallpt(v, (int)(((s->index >> 2) ^ s->index) & 1u));
+    case RT_FILTER_SMALLPT: {
+        /* smallpt's 2×2 sub-pixels, each with its tent: the top bit of u
+         * (of v) picks the column (row) and the rest is the tent's number,
+         * so the one Owen-scrambled (0, 2)-sequence of the sample's half
+         * stratifies the whole footprint (every half covers every
+         * sub-pixel, as the film's RT_AOV_HALF_* need). Taking the sub-pixel
+         * from the sample index instead, in smallpt's turn of every 4, gave
+         * each sub-pixel one point of each consecutive 4 of the sequence, a
+         * quarter sample as stratified as an independent one: at the edge
+         * of smallpt's light (radiance 12 against the ceiling's 0.2) the
+         * pixels' relMSE was 2.5× today's at 64 spp (bench/README.md,
+         * "Denoising"). 2u − 1 and 2u are exact. */
+        int column = u >= 0.5, row = v >= 0.5;
+        *dx = 0.5 + sample_smallpt(2.0 * u - column, column);
+        *dy = 0.5 + sample_smallpt(2.0 * v - row, row);
         return;
+    }
     }
     *dx = *dy = 0.5;
 }
