@@ -376,11 +376,11 @@ Test(error_estimate, denoised_standin_agrees_with_the_spread_of_seeds, .timeout 
  * −20 %/+25 % at 64 and 256 spp (measured 0.96 and 0.97), because the even
  * and the odd halves are independent estimates of the pixel (sampler.c).
  * With halves taken from one Sobol net (the sampler before 9708d1e) they
- * are anti-correlated: 1.64 and 1.70 here. Smallpt's filter takes its 2×2
- * sub-pixels in turn (render.c); when the even samples took the left
- * column and the odd the right, each half estimated its own column and
- * the estimate read 10.5× the truth at 24×18 (large pixels), 256 spp;
- * now 0.98. */
+ * are anti-correlated: 1.64 and 1.70 here. Smallpt's filter picks its 2×2
+ * sub-pixel from each half's own filter numbers (render.c); when the even
+ * samples took the left column and the odd the right, each half estimated
+ * its own column and the estimate read 10.5× the truth at 24×18 (large
+ * pixels), 256 spp. */
 Test(error_estimate, matches_the_true_relmse_with_independent_halves, .timeout = 300)
 {
     expect_estimate_matches_seeds("scenes/bunny.json", 48, 48, 64, 0.8, 1.25);
