@@ -424,7 +424,7 @@ static rt_status reset(rt_renderer *r, geometry_reuse reuse, rt_error *err)
         fresh.geometry_borrowed = false; /* now the new context's own */
         fresh.sphere_tree_rebuilt = false;
         if (reuse == REUSE_TRIANGLES)
-            bvh_free(&r->ctx.geometry.sphere_tree); /* the replaced one */
+            scene_geometry_free_spheres(&r->ctx.geometry); /* the replaced ones */
         memset(&r->ctx.geometry, 0, sizeof r->ctx.geometry);
     }
     render_context_free(&r->ctx);

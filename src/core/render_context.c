@@ -202,7 +202,7 @@ void render_context_free(render_context *ctx)
     ctx->light_origins = NULL;
     origin_cache_free(&ctx->camera_origin);
     if (ctx->geometry_borrowed && ctx->sphere_tree_rebuilt)
-        bvh_free(&ctx->geometry.sphere_tree);
+        scene_geometry_free_spheres(&ctx->geometry);
     if (!ctx->geometry_borrowed)
         scene_geometry_free(&ctx->geometry);
     free(ctx->area_lights);

@@ -13,6 +13,7 @@
 #include "../internal/scene.h"
 #include "../internal/shading.h"
 #include "../internal/sphere.h"
+#include "../internal/spheres_wide.h"
 #include "../internal/traverse.h"
 #include "../internal/triangle.h"
 
@@ -212,17 +213,36 @@ static rt_status build_sphere_tree(scene_geometry *g, int threads)
     return status;
 }
 
+/* The linear loop's spheres in lanes, when there is no sphere tree; NULL
+ * (the scalar loop) if memory runs out. */
+static void build_sphere_lanes(scene_geometry *g)
+{
+    g->sphere_lanes = NULL;
+    if (!g->sphere_bvh && g->sphere_count > 0)
+        g->sphere_lanes = sphere_lanes_build(g->spheres, g->sphere_count);
+}
+
 rt_status scene_geometry_rebuild_spheres(scene_geometry *g, int threads)
 {
     g->sphere_tree = (bvh){0};
     g->sphere_bvh = false; /* the linear loop is right whatever happens next */
+    g->sphere_lanes = NULL; /* the previous ones are their owner's, as the tree */
     if (g->sphere_object) /* some spheres move: the still ones are kept as they were */
         return RT_OK;
     g->spheres = g->scene->spheres;
     g->sphere_count = g->scene->sphere_count;
-    if (g->sphere_count < SPHERE_BVH_THRESHOLD)
+    if (g->sphere_count < SPHERE_BVH_THRESHOLD) {
+        build_sphere_lanes(g);
         return RT_OK;
+    }
     return build_sphere_tree(g, threads < 1 ? 1 : threads);
+}
+
+void scene_geometry_free_spheres(scene_geometry *g)
+{
+    bvh_free(&g->sphere_tree);
+    sphere_lanes_free(g->sphere_lanes);
+    g->sphere_lanes = NULL;
 }
 
 rt_status scene_geometry_build(scene_geometry *g, const rt_scene *scene, int threads)
@@ -255,6 +275,8 @@ rt_status scene_geometry_build_with(scene_geometry *g, const rt_scene *scene, co
         status = build_triangle_tree(g, threads, width);
     if (status == RT_OK && g->sphere_count >= SPHERE_BVH_THRESHOLD)
         status = build_sphere_tree(g, threads);
+    if (status == RT_OK)
+        build_sphere_lanes(g);
     g->build_seconds = seconds_now() - start;
     if (status != RT_OK)
         scene_geometry_free(g);
@@ -272,7 +294,7 @@ void scene_geometry_free(scene_geometry *g)
     free(g->computed_tangents);
     free(g->triangle_nodes);
     bvh_free(&g->triangle_tree);
-    bvh_free(&g->sphere_tree);
+    scene_geometry_free_spheres(g);
     motion_set_free(g);
     memset(g, 0, sizeof *g);
 }
@@ -401,7 +423,15 @@ static bool triangles_occluded(const scene_geometry *g, const rt_ray *r, double 
 static void spheres_nearest(const scene_geometry *g, const rt_ray *r, double tmin, nearest *best)
 {
     if (!g->sphere_bvh) {
-        for (int i = 0; i < g->sphere_count; i++) {
+        int first = 0; /* the scalar loop's, after the lanes' spheres */
+        if (g->sphere_lanes) {
+            if (g->sphere_lanes->avx2)
+                spheres4_nearest(g->sphere_lanes, r, tmin, best);
+            else
+                spheres2_nearest(g->sphere_lanes, r, tmin, best);
+            first = g->sphere_lanes->count;
+        }
+        for (int i = first; i < g->sphere_count; i++) {
             double t;
             if (sphere_intersect(&g->spheres[i], r, tmin, best->t, &t))
                 *best = (nearest){t, HIT_SPHERE, (uint32_t)i, {0, 0, 0, 0}};
@@ -436,7 +466,14 @@ static void spheres_nearest(const scene_geometry *g, const rt_ray *r, double tmi
 static bool spheres_occluded(const scene_geometry *g, const rt_ray *r, double tmax)
 {
     if (!g->sphere_bvh) {
-        for (int i = 0; i < g->sphere_count; i++)
+        int first = 0;
+        if (g->sphere_lanes) {
+            if (g->sphere_lanes->avx2 ? spheres4_occluded(g->sphere_lanes, r, tmax)
+                                      : spheres2_occluded(g->sphere_lanes, r, tmax))
+                return true;
+            first = g->sphere_lanes->count;
+        }
+        for (int i = first; i < g->sphere_count; i++)
             if (sphere_blocks_segment(&g->spheres[i], r, tmax))
                 return true;
         return false;

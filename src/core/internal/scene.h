@@ -24,6 +24,10 @@ typedef struct scene_geometry {
     int sphere_count;
     bool sphere_bvh; /* spheres in sphere_tree, else a linear loop */
     bvh sphere_tree;
+    /* The linear loop's spheres laid out for SIMD (spheres_wide.h), owned
+     * like sphere_tree; NULL with a sphere BVH or without SSE2 (the scalar
+     * loop then runs). */
+    struct sphere_lanes *sphere_lanes;
     plane_prim *planes; /* always a linear loop: they are unbounded */
     int plane_count;
     /* Triangles in leaf order (scene order without a tree), a slot of
@@ -115,10 +119,13 @@ rt_status scene_geometry_build_with(scene_geometry *g, const rt_scene *scene, co
 bool geometry_width_available(int width);
 void scene_geometry_free(scene_geometry *g);
 /* After spheres of g->scene moved or changed size (same count): a new tree
- * for them, keeping the triangles'. The previous sphere tree is left to its
- * owner (not freed). On failure the spheres fall back to the linear loop,
- * which is still right. */
+ * (or new lanes) for them, keeping the triangles'. The previous sphere tree
+ * and lanes are left to their owner (not freed). On failure the spheres
+ * fall back to the scalar linear loop, which is still right. */
 rt_status scene_geometry_rebuild_spheres(scene_geometry *g, int threads);
+/* Frees the sphere tree and lanes alone: a previous geometry's, replaced by
+ * scene_geometry_rebuild_spheres in another. */
+void scene_geometry_free_spheres(scene_geometry *g);
 
 /* The hit of sphere s (scene index `object`), of the triangle whose
  * float vertices are v (scene triangle index id), for the motion set's
