@@ -100,14 +100,11 @@ static bool scalar_occluded(const rt_sphere *s, int count, const rt_ray *r, doub
 static bool have_avx2(void)
 {
 #if defined(__x86_64__) && defined(__GNUC__)
-    return spheres4_compiled() && __builtin_cpu_supports("avx2");
+    return spheres4_kernels() && __builtin_cpu_supports("avx2");
 #else
     return false;
 #endif
 }
-
-typedef void nearest_fn(const sphere_lanes *, const rt_ray *, double, nearest *);
-typedef bool occluded_fn(const sphere_lanes *, const rt_ray *, double);
 
 static void expect_same(const nearest *want, const nearest *got, int ray)
 {
@@ -119,8 +116,10 @@ static void expect_same(const nearest *want, const nearest *got, int ray)
 /* The lanes of `count` spheres (a multiple of four: whole groups at either
  * width) against the scalar loop over them, at tmax ∞, at random tmax and
  * at tmax = a root the scalar loop found. */
-static void check_width(nearest_fn *nearest_of, occluded_fn *occluded_of)
+static void check_width(const sphere_kernels *loops)
 {
+    if (!loops)
+        cr_skip_test("built without SSE2 (the scalar loop runs)");
     rt_sphere s[44];
     for (int round = 0; round < 300; round++) {
         int count = 4 * (1 + round % 11);
@@ -136,10 +135,10 @@ static void check_width(nearest_fn *nearest_of, occluded_fn *occluded_of)
             for (int pass = 0; pass < 3; pass++) {
                 nearest want = scalar_nearest(s, count, &r, tmin, tmax);
                 nearest got = {tmax, -1, 0, {0, 0, 0, 0}};
-                nearest_of(lanes, &r, tmin, &got);
+                loops->nearest(lanes, &r, tmin, &got);
                 expect_same(&want, &got, i);
                 double limit = pass == 0 ? between(0, 200) : tmax;
-                cr_assert_eq(occluded_of(lanes, &r, limit), scalar_occluded(s, count, &r, limit), "ray %d", i);
+                cr_assert_eq(loops->occluded(lanes, &r, limit), scalar_occluded(s, count, &r, limit), "ray %d", i);
                 /* Next: tmax at the root found (ties with it must lose), or just above it. */
                 if (want.kind != HIT_SPHERE)
                     break;
@@ -150,13 +149,13 @@ static void check_width(nearest_fn *nearest_of, occluded_fn *occluded_of)
     }
 }
 
-Test(spheres_wide, two_lanes_equal_the_scalar_loop) { check_width(spheres2_nearest, spheres2_occluded); }
+Test(spheres_wide, two_lanes_equal_the_scalar_loop) { check_width(spheres2_kernels()); }
 
 Test(spheres_wide, four_lanes_equal_the_scalar_loop)
 {
     if (!have_avx2())
         cr_skip_test("no AVX2 on this CPU (or spheres_avx2.c built without it)");
-    check_width(spheres4_nearest, spheres4_occluded);
+    check_width(spheres4_kernels());
 }
 
 /* The case the lanes cannot decide alone: sphere 1 is hit at h from just
@@ -165,8 +164,10 @@ Test(spheres_wide, four_lanes_equal_the_scalar_loop)
  * takes sphere 0 first, then rejects sphere 1 by its early-out b − r ≥ tmax:
  * the hit is sphere 0's, at t > h. Searched for among rays that leave a
  * sphere's surface toward its centre. */
-static void check_early_out_threshold(nearest_fn *nearest_of)
+static void check_early_out_threshold(const sphere_kernels *loops)
 {
+    if (!loops)
+        cr_skip_test("built without SSE2 (the scalar loop runs)");
     int found = 0;
     for (int attempt = 0; attempt < 200000 && found < 20; attempt++) {
         rt_sphere outer = {vec3(between(-50, 50), between(-50, 50), between(-50, 50)), between(0.5, 1e3), 0, 0, {0, 0, 0}};
@@ -196,7 +197,7 @@ static void check_early_out_threshold(nearest_fn *nearest_of)
         if (!lanes)
             cr_skip_test("no SSE2 (the scalar loop runs)");
         nearest got = {INFINITY, -1, 0, {0, 0, 0, 0}};
-        nearest_of(lanes, &r, 0.0, &got);
+        loops->nearest(lanes, &r, 0.0, &got);
         expect_same(&want, &got, attempt);
         sphere_lanes_free(lanes);
         found++;
@@ -204,13 +205,13 @@ static void check_early_out_threshold(nearest_fn *nearest_of)
     cr_assert_gt(found, 0, "no ray at the early-out's threshold found");
 }
 
-Test(spheres_wide, two_lanes_at_the_early_out_threshold) { check_early_out_threshold(spheres2_nearest); }
+Test(spheres_wide, two_lanes_at_the_early_out_threshold) { check_early_out_threshold(spheres2_kernels()); }
 
 Test(spheres_wide, four_lanes_at_the_early_out_threshold)
 {
     if (!have_avx2())
         cr_skip_test("no AVX2 on this CPU (or spheres_avx2.c built without it)");
-    check_early_out_threshold(spheres4_nearest);
+    check_early_out_threshold(spheres4_kernels());
 }
 
 /* Every count of the linear loop through the geometry's queries: the lanes

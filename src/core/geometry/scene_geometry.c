@@ -425,10 +425,7 @@ static void spheres_nearest(const scene_geometry *g, const rt_ray *r, double tmi
     if (!g->sphere_bvh) {
         int first = 0; /* the scalar loop's, after the lanes' spheres */
         if (g->sphere_lanes) {
-            if (g->sphere_lanes->avx2)
-                spheres4_nearest(g->sphere_lanes, r, tmin, best);
-            else
-                spheres2_nearest(g->sphere_lanes, r, tmin, best);
+            g->sphere_lanes->kernels->nearest(g->sphere_lanes, r, tmin, best);
             first = g->sphere_lanes->count;
         }
         for (int i = first; i < g->sphere_count; i++) {
@@ -468,8 +465,7 @@ static bool spheres_occluded(const scene_geometry *g, const rt_ray *r, double tm
     if (!g->sphere_bvh) {
         int first = 0;
         if (g->sphere_lanes) {
-            if (g->sphere_lanes->avx2 ? spheres4_occluded(g->sphere_lanes, r, tmax)
-                                      : spheres2_occluded(g->sphere_lanes, r, tmax))
+            if (g->sphere_lanes->kernels->occluded(g->sphere_lanes, r, tmax))
                 return true;
             first = g->sphere_lanes->count;
         }

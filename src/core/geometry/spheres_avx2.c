@@ -4,9 +4,7 @@
  * The Makefile compiles this file alone with -mavx2 (which enables no FMA:
  * the roundings stay sphere.h's); nothing here runs unless the CPU has
  * AVX2 (sphere_lanes_build checks), and without the flag the file compiles
- * to spheres4_compiled() = false. */
-#include <stdlib.h>
-
+ * to spheres4_kernels() = NULL. */
 #include "../internal/spheres_wide.h"
 
 #ifdef __AVX2__
@@ -41,27 +39,11 @@ typedef __m256d sw_vec;
 #define sw_swap_halves(v) _mm256_permute2f128_pd(v, v, 1)
 #define sw_blend _mm256_blendv_pd
 
-#define SW_NEAREST spheres4_nearest
-#define SW_OCCLUDED spheres4_occluded
+#define SW_KERNELS spheres4_kernels
 #include "../internal/spheres_wide_body.h"
-
-bool spheres4_compiled(void) { return true; }
 
 #else
 
-bool spheres4_compiled(void) { return false; }
-
-/* Never called: sphere_lanes_build asks spheres4_compiled() first. */
-void spheres4_nearest(const sphere_lanes *lanes, const rt_ray *r, double tmin, nearest *best)
-{
-    (void)lanes, (void)r, (void)tmin, (void)best;
-    abort();
-}
-
-bool spheres4_occluded(const sphere_lanes *lanes, const rt_ray *r, double tmax)
-{
-    (void)lanes, (void)r, (void)tmax;
-    abort();
-}
+const sphere_kernels *spheres4_kernels(void) { return NULL; }
 
 #endif

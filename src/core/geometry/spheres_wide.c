@@ -18,7 +18,7 @@ sphere_lanes *sphere_lanes_build(const rt_sphere *spheres, int count)
 #ifdef __SSE2__
     bool avx2 = false;
 #if defined(__x86_64__) && defined(__GNUC__)
-    avx2 = spheres4_compiled() && __builtin_cpu_supports("avx2");
+    avx2 = spheres4_kernels() && __builtin_cpu_supports("avx2");
 #endif
     /* Whole groups; a last one of three spheres on AVX2 too (one lane idle). */
     int width = avx2 ? 4 : 2, rest = count % width;
@@ -42,7 +42,7 @@ sphere_lanes *sphere_lanes_build(const rt_sphere *spheres, int count)
         p[3 * SPHERE_LANES] = spheres[k].radius;
         p[4 * SPHERE_LANES] = spheres[k].radius * spheres[k].radius;
     }
-    *lanes = (sphere_lanes){data, count, avx2};
+    *lanes = (sphere_lanes){data, count, avx2 ? spheres4_kernels() : spheres2_kernels()};
     return lanes;
 #else
     (void)spheres, (void)count;
@@ -92,23 +92,11 @@ static inline sw_vec sw_blend(sw_vec a, sw_vec b, sw_vec m)
     return _mm_or_pd(_mm_and_pd(m, b), _mm_andnot_pd(m, a));
 }
 
-#define SW_NEAREST spheres2_nearest
-#define SW_OCCLUDED spheres2_occluded
+#define SW_KERNELS spheres2_kernels
 #include "../internal/spheres_wide_body.h"
 
 #else
 
-/* Never called: sphere_lanes_build returns NULL without SSE2. */
-void spheres2_nearest(const sphere_lanes *lanes, const rt_ray *r, double tmin, nearest *best)
-{
-    (void)lanes, (void)r, (void)tmin, (void)best;
-    abort();
-}
-
-bool spheres2_occluded(const sphere_lanes *lanes, const rt_ray *r, double tmax)
-{
-    (void)lanes, (void)r, (void)tmax;
-    abort();
-}
+const sphere_kernels *spheres2_kernels(void) { return NULL; }
 
 #endif

@@ -21,10 +21,11 @@
  * tmax these leave (the loop's order, so its hit). */
 #define SPHERE_LANES 4
 #define SPHERE_BLOCK (5 * SPHERE_LANES)
+typedef struct sphere_kernels sphere_kernels;
 typedef struct sphere_lanes {
     double *blocks;
     int count;
-    bool avx2; /* the four-wide loop runs here */
+    const sphere_kernels *kernels; /* the widest loops this build and CPU run */
 } sphere_lanes;
 
 /* The layout of spheres[0 … count − 1], or of as many as fill groups; NULL
@@ -33,16 +34,20 @@ typedef struct sphere_lanes {
 sphere_lanes *sphere_lanes_build(const rt_sphere *spheres, int count);
 void sphere_lanes_free(sphere_lanes *lanes);
 
-/* The linear loop's nearest hit over the lanes' spheres with tmax = best->t
- * into *best (the loop of sphere_intersect, ties to the lowest index), and
- * its occlusion answer (sphere_blocks_segment over 0 < t < tmax). */
-void spheres2_nearest(const sphere_lanes *lanes, const rt_ray *r, double tmin, nearest *best);
-bool spheres2_occluded(const sphere_lanes *lanes, const rt_ray *r, double tmax);
+/* A width's loops: the linear loop's nearest hit over the lanes' spheres
+ * with tmax = best->t into *best (the loop of sphere_intersect, ties to the
+ * lowest index), and its occlusion answer (sphere_blocks_segment over
+ * 0 < t < tmax). */
+struct sphere_kernels {
+    void (*nearest)(const sphere_lanes *lanes, const rt_ray *r, double tmin, nearest *best);
+    bool (*occluded)(const sphere_lanes *lanes, const rt_ray *r, double tmax);
+};
 
-/* Whether spheres_avx2.c was compiled for AVX2; the CPU must also have it
- * before the two below are called. */
-bool spheres4_compiled(void);
-void spheres4_nearest(const sphere_lanes *lanes, const rt_ray *r, double tmin, nearest *best);
-bool spheres4_occluded(const sphere_lanes *lanes, const rt_ray *r, double tmax);
+/* The two-wide loops (spheres_wide.c) and the four-wide ones
+ * (spheres_avx2.c), or NULL where the file was compiled without SSE2 or
+ * AVX2: there is then nothing to call, rather than a stub. The four-wide
+ * ones also need a CPU with AVX2 (sphere_lanes_build asks it). */
+const sphere_kernels *spheres2_kernels(void);
+const sphere_kernels *spheres4_kernels(void);
 
 #endif

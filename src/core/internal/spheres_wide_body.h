@@ -17,7 +17,8 @@
  *   sw_iota()                          0, 1 (, 2, 3)
  *   sw_swap_pairs(v)                   lanes 1, 0 (, 3, 2)
  *   sw_swap_halves(v)                  lanes 2, 3, 0, 1 (SW_W = 4)
- *   SW_NEAREST, SW_OCCLUDED            the names the two functions get.
+ *   SW_KERNELS                         the name of the getter of the two loops
+ *                                      (sphere_kernels, spheres_wide.h).
  *
  * Every lane computes what sphere_intersect_from and
  * sphere_blocks_segment_from (sphere.h) compute, operation for operation:
@@ -159,7 +160,7 @@ static void sw_nearest_in_order(const sphere_lanes *lanes, const sw_ray *w, near
     }
 }
 
-void SW_NEAREST(const sphere_lanes *lanes, const rt_ray *r, double tmin, nearest *best)
+static void sw_nearest(const sphere_lanes *lanes, const rt_ray *r, double tmin, nearest *best)
 {
     sw_ray w = sw_ray_make(r, tmin);
     const sw_vec limit = sw_set1(best->t), none = sw_set1(INFINITY), count = sw_set1(lanes->count);
@@ -208,7 +209,7 @@ void SW_NEAREST(const sphere_lanes *lanes, const rt_ray *r, double tmin, nearest
     sw_nearest_in_order(lanes, &w, best);
 }
 
-bool SW_OCCLUDED(const sphere_lanes *lanes, const rt_ray *r, double tmax)
+static bool sw_occluded(const sphere_lanes *lanes, const rt_ray *r, double tmax)
 {
     const sw_vec ox = sw_set1(r->origin.x), oy = sw_set1(r->origin.y), oz = sw_set1(r->origin.z);
     const sw_vec dx = sw_set1(r->direction.x), dy = sw_set1(r->direction.y),
@@ -236,3 +237,7 @@ bool SW_OCCLUDED(const sphere_lanes *lanes, const rt_ray *r, double tmax)
     }
     return false;
 }
+
+static const sphere_kernels sw_kernels = {sw_nearest, sw_occluded};
+
+const sphere_kernels *SW_KERNELS(void) { return &sw_kernels; }
