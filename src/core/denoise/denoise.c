@@ -324,6 +324,27 @@ static void phase_distance(void *arg, int row)
     }
 }
 
+/* exp(−d/k²) from w1 = exp(−d): k = 0.5 is w1⁴, k = 1 is w1, k = 2 is w1^¼. */
+static float bandwidth_weight(float w1, int k)
+{
+    if (BANDWIDTHS[k] == 1.0f)
+        return w1;
+    if (BANDWIDTHS[k] == 0.5f) {
+        float w2 = w1 * w1;
+        return w2 * w2;
+    }
+    if (BANDWIDTHS[k] == 2.0f)
+        return sqrtf(sqrtf(w1));
+    return powf(w1, 1.0f / (BANDWIDTHS[k] * BANDWIDTHS[k]));
+}
+
+/* The NL-means weight of distance d: at k = 1 in the first pass, at
+ * PASS2_K in the second. */
+static float patch_weight(float d, int pass)
+{
+    return expf(-(d > 0.0f ? d : 0.0f) * (pass ? 1.0f / (PASS2_K * PASS2_K) : 1.0f));
+}
+
 static void phase_fit(void *arg, int row)
 {
     denoise_job *j = arg;
@@ -335,12 +356,14 @@ static void phase_fit(void *arg, int row)
         for (int h = 0; h < 2; h++) {
             /* Cross-filtering: half h's weights come from the other half. */
             const float *d = &(j->pass ? j->distance2 : j->distance)[1 - h][c * DENOISE_WINDOW];
-            for (int k = 0; k < bands; k++) {
-                int f = h * bands + k;
-                float inv_k2 = j->pass ? 1.0f / (PASS2_K * PASS2_K) : 1.0f / (BANDWIDTHS[k] * BANDWIDTHS[k]);
-                color[f] = j->half[h];
-                for (int i = 0; i < DENOISE_WINDOW; i++)
-                    weight[f][i] = expf(-(d[i] > 0.0f ? d[i] : 0.0f) * inv_k2); /* exp(−∞) = 0 outside */
+            for (int k = 0; k < bands; k++)
+                color[h * bands + k] = j->half[h];
+            for (int i = 0; i < DENOISE_WINDOW; i++) {
+                /* exp(−∞) = 0 outside; the other bandwidths from k = 1's
+                 * weight, as the gather computes them. */
+                float w1 = patch_weight(d[i], j->pass);
+                for (int k = 0; k < bands; k++)
+                    weight[h * bands + k][i] = j->pass ? w1 : bandwidth_weight(w1, k);
             }
         }
         denoise_fit(j->features, j->w, j->h, j->cx[col], j->cy[row], 2 * bands, color,
@@ -350,18 +373,6 @@ static void phase_fit(void *arg, int row)
 }
 
 /* ------------------------------------------------------------ 4: collaborative gather */
-
-/* exp(−d/k²) from w1 = exp(−d): k = 0.5 is w1⁴, k = 1 is w1. */
-static float bandwidth_weight(float w1, int k)
-{
-    if (BANDWIDTHS[k] == 1.0f)
-        return w1;
-    if (BANDWIDTHS[k] == 0.5f) {
-        float w2 = w1 * w1;
-        return w2 * w2;
-    }
-    return powf(w1, 1.0f / (BANDWIDTHS[k] * BANDWIDTHS[k]));
-}
 
 /* The centres (indices into cx, one axis) whose window holds coordinate v. */
 static void centres_holding(const int *centre, int count, int v, int *first, int *last)
@@ -398,9 +409,7 @@ static void phase_gather(void *arg, int y)
                 float xrow[DENOISE_DIM];
                 denoise_design_row(j->features, j->w, x, y, j->cx[col], j->cy[row], xrow);
                 for (int h = 0; h < 2; h++) {
-                    float d = distance[1 - h][c * DENOISE_WINDOW + (size_t)idx];
-                    /* The weight at k = 1 (first pass) or at PASS2_K (second). */
-                    float w1 = expf(-(d > 0.0f ? d : 0.0f) * (j->pass ? 1.0f / (PASS2_K * PASS2_K) : 1.0f));
+                    float w1 = patch_weight(distance[1 - h][c * DENOISE_WINDOW + (size_t)idx], j->pass);
                     for (int k = 0; k < bands; k++) {
                         int f = h * bands + k;
                         float w = j->pass ? w1 : bandwidth_weight(w1, k);

@@ -79,16 +79,42 @@ static void solve_fit(double *a, double *b, float *beta)
         beta[i] = (float)b[i];
 }
 
+/* One window pixel's terms of the normal equations, before its weight: the
+ * lower triangle of x xᵀ, packed row by row (what every fit adds), then
+ * x yᵀ for one colour y (what the fits of that colour add), padded so that
+ * each fit's update is one vector loop over FIT_TERMS floats. */
+enum {
+    TRIANGLE = DENOISE_DIM * (DENOISE_DIM + 1) / 2,
+    FIT_TERMS = (TRIANGLE + DENOISE_BETA + 7) / 8 * 8
+};
+
+static void triangle_terms(const float *row, float *terms)
+{
+    for (int i = 0, k = 0; i < DENOISE_DIM; i++)
+        for (int j = 0; j <= i; j++)
+            terms[k++] = row[i] * row[j];
+}
+
+static void colour_terms(const float *row, const float *y, float *terms)
+{
+    for (int i = 0; i < DENOISE_DIM; i++)
+        for (int c = 0; c < 3; c++)
+            terms[TRIANGLE + i * 3 + c] = row[i] * y[c];
+}
+
+/* Compiled for AVX2 too, picked at load time: the sums are lane by lane,
+ * the same operations in the same order (no FMA), so the fit is the same. */
+__attribute__((target_clones("avx2", "default")))
 void denoise_fit(const float *features, int width, int height, int cx, int cy, int fits,
                  const float *const *color, const float (*weight)[DENOISE_WINDOW], float *beta)
 {
     enum { N = DENOISE_DIM };
-    /* Sums in float over the lower triangle (what cholesky reads); a window's at most
-     * DENOISE_WINDOW terms of one sign keep float's rounding near 1e-5 of
-     * the sums, far below the ridge. The solve is in double. */
-    float a[DENOISE_MAX_FITS][N * N], b[DENOISE_MAX_FITS][N * 3];
-    memset(a, 0, sizeof a);
-    memset(b, 0, sizeof b);
+    /* Sums in float; a window's at most DENOISE_WINDOW terms of one sign keep
+     * float's rounding near 1e-5 of the sums, far below the ridge. The solve
+     * is in double. Fits of the same colour (one half at several
+     * bandwidths) share its terms, each adds them with its own weight. */
+    float sums[DENOISE_MAX_FITS][FIT_TERMS];
+    memset(sums, 0, sizeof sums);
     for (int wy = 0; wy < DENOISE_SIDE; wy++) {
         int y = cy + wy - DENOISE_RADIUS;
         if (y < 0 || y >= height)
@@ -97,32 +123,31 @@ void denoise_fit(const float *features, int width, int height, int cx, int cy, i
             int x = cx + wx - DENOISE_RADIUS;
             if (x < 0 || x >= width)
                 continue;
-            float row[N];
+            float row[N], terms[FIT_TERMS] = {0};
             denoise_design_row(features, width, x, y, cx, cy, row);
+            triangle_terms(row, terms);
             size_t p = 3 * ((size_t)y * (size_t)width + (size_t)x);
+            const float *terms_of = NULL;
             for (int f = 0; f < fits; f++) {
                 float wgt = weight[f][wy * DENOISE_SIDE + wx];
                 if (!(wgt > WEIGHT_CUTOFF))
                     continue;
-                const float *yc = &color[f][p];
-                float wy3[3] = {wgt * yc[0], wgt * yc[1], wgt * yc[2]};
-                float *af = a[f], *bf = b[f];
-                for (int i = 0; i < N; i++) {
-                    float wr = wgt * row[i];
-                    for (int j = 0; j <= i; j++)
-                        af[i * N + j] += wr * row[j];
-                    for (int c = 0; c < 3; c++)
-                        bf[i * 3 + c] += row[i] * wy3[c];
+                if (terms_of != color[f]) {
+                    colour_terms(row, &color[f][p], terms);
+                    terms_of = color[f];
                 }
+                for (int k = 0; k < FIT_TERMS; k++)
+                    sums[f][k] += wgt * terms[k];
             }
         }
     }
     for (int f = 0; f < fits; f++) {
         double ad[N * N], bd[N * 3];
-        for (int i = 0; i < N * N; i++)
-            ad[i] = a[f][i];
+        for (int i = 0, k = 0; i < N; i++)
+            for (int j = 0; j <= i; j++)
+                ad[i * N + j] = sums[f][k++];
         for (int i = 0; i < N * 3; i++)
-            bd[i] = b[f][i];
+            bd[i] = sums[f][TRIANGLE + i];
         solve_fit(ad, bd, &beta[f * DENOISE_BETA]);
     }
 }

@@ -12,11 +12,17 @@
 /* The regression's window: a centre every DENOISE_STRIDE pixels fits the
  * (2R+1)² pixels around it (R = DENOISE_RADIUS), and every pixel averages
  * the fits of the centres whose window holds it (collaborative filtering,
- * NFOR Sec. 4.3). DENOISE_PATCH is the NL-means patch radius. */
-#define DENOISE_RADIUS 6
+ * NFOR Sec. 4.3). DENOISE_PATCH is the NL-means patch radius.
+ * Every 4 pixels with 11² windows (was every 8 with 13²): each pixel
+ * averages about 9 fits instead of 2.6. Denoised relMSE, two seeds each:
+ * smallpt 256×192 −2.5 %, −9 %, −17 %, −23 % at 4, 16, 128, 256 spp;
+ * cornell 256² +0.6 %, −3 %, −7 %, −19 % at 4, 16, 64, 256. Stride 3 was
+ * 4–6 % better again at twice the cost; radius 4 at stride 4 a little
+ * worse (bench/README.md "Denoising"). */
+#define DENOISE_RADIUS 5
 #define DENOISE_SIDE (2 * DENOISE_RADIUS + 1)
 #define DENOISE_WINDOW (DENOISE_SIDE * DENOISE_SIDE)
-#define DENOISE_STRIDE 8
+#define DENOISE_STRIDE 4
 #define DENOISE_PATCH 1
 
 /* Per pixel, the prefiltered features the regression fits on: albedo (3),
