@@ -458,8 +458,11 @@ static synthetic make_explained_96x72(double sigma, uint64_t seed)
  * in the light that the features do not show, amplitude 0.5, period 12
  * pixels): rt_denoised_relmse is within ±30 % of the true relMSE of the
  * denoised luminance, mean of 4 seeds, at noise σ from 1 to 0.1 of the
- * value (measured 0.82, 0.73, 1.00, 1.01; the estimate before, which
- * counted a bias shared by the halves half and mixed candidates' box
+ * value (measured 0.86, 0.77, 0.92, 1.05; with the central pair in the
+ * NL-means patches 0.84 and 0.70 at σ 1 and 0.5 (it fails there; nlmeans.c
+ * says why); at
+ * the old stride of 8, 0.82, 0.73, 1.00, 1.01; the estimate before that,
+ * which counted a bias shared by the halves half and mixed candidates' box
  * errors unbounded, read 0.39, 0.52, 1.52, 1.65). */
 Test(denoise, estimated_relmse_matches_true_relmse_where_error_is_bias)
 {
@@ -474,7 +477,8 @@ Test(denoise, estimated_relmse_matches_true_relmse_where_error_is_bias)
  * explain the image, so its error is ~1/100 of the noise and one image's
  * estimate is about as noisy as it is large: seed 20 alone at σ 0.3 reads
  * −0.3×): the mean over 8 seeds of rt_denoised_relmse is within a factor
- * of 2 of the true relMSE at σ 1 to 0.1 (measured 0.95, 1.21, 1.39, 1.49;
+ * of 2 of the true relMSE at σ 1 to 0.1 (measured 0.97, 1.17, 1.58, 1.65;
+ * at the old stride of 8 0.95, 1.21, 1.39, 1.49;
  * the estimate before, 0.40× below zero, 2.2, 11.8, 77: it did not fall
  * with the noise). */
 Test(denoise, estimated_relmse_tracks_true_relmse_when_nearly_exact)
