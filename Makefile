@@ -131,12 +131,13 @@ MPI_FLAGS_STAMP := $(BUILD)/compile-command-mpi
 $(call stamp,$(FLAGS_STAMP),$(CC) $(CPPFLAGS) $(CFLAGS))
 $(if $(PROBE),$(call stamp,$(MPI_FLAGS_STAMP),$(MPI_CFLAGS)))
 
-# The eight-wide BVH traversal and the four-wide sphere loop alone are
-# compiled for AVX2; they run only where the CPU has it
-# (src/core/internal/traverse.h, src/core/internal/spheres_wide.h).
+# The eight-wide BVH traversal, the four-wide sphere loop and the denoiser's
+# AVX2 loops alone are compiled for AVX2; they run only where the CPU has it
+# (src/core/internal/traverse.h, spheres_wide.h, denoise.h).
 ifneq ($(filter x86_64 amd64,$(shell uname -m)),)
 $(BUILD)/obj/src/core/geometry/traverse8.o: private CFLAGS += -mavx2
 $(BUILD)/obj/src/core/geometry/spheres_avx2.o: private CFLAGS += -mavx2
+$(BUILD)/obj/src/core/denoise/kernels_avx2.o: private CFLAGS += -mavx2
 endif
 
 # The denoiser's fixed-length loops (normal equations, predictions) vectorise

@@ -1,7 +1,9 @@
 /* denoise.h — the denoiser's pieces (src/core/denoise/): NL-means patch
- * distances on a half buffer's colour (nlmeans.c), the weighted first-order
- * regression at a centre (regression.c), and the row-parallel driver that
- * runs the pipeline of rt_denoise (denoise.c). */
+ * distances on a half buffer's colour (internal/nlmeans_body.h), the
+ * weighted first-order regression at a centre (internal/regression_body.h,
+ * solved by regression.c), both compiled per instruction set (kernels.c,
+ * kernels_avx2.c), and the row-parallel driver that runs the pipeline of
+ * rt_denoise (denoise.c). */
 #ifndef RT_DENOISE_H
 #define RT_DENOISE_H
 
@@ -70,6 +72,25 @@ static inline void denoise_design_row(const float *features, int width, int x, i
 #define DENOISE_MAX_FITS 6
 void denoise_fit(const float *features, int width, int height, int cx, int cy, int fits,
                  const float *const *color, const float (*weight)[DENOISE_WINDOW], float *beta);
+
+/* The Cholesky solve of one fit's normal equations (a: DIM×DIM, lower
+ * triangle, b: DIM×3, both overwritten) into beta (regression.c). */
+void denoise_solve_fit(double *a, double *b, float *beta);
+
+/* The two loops above, compiled for the baseline instruction set
+ * (denoise/kernels.c, SSE2 on x86-64) and for AVX2 (denoise/kernels_avx2.c,
+ * -mavx2 alone, or NULL where the build has no AVX2); denoise_fit and
+ * denoise_nlmeans_window take AVX2's where the CPU runs it, as the
+ * eight-wide BVH traversal does. Their loops run lane by lane, each lane
+ * the baseline's IEEE operations in its order, without FMA, so both give
+ * the same bits (tests/test_denoise.c checks it). */
+typedef struct denoise_kernels {
+    void (*fit)(const float *features, int width, int height, int cx, int cy, int fits,
+                const float *const *color, const float (*weight)[DENOISE_WINDOW], float *beta);
+    void (*nlmeans_window)(const denoise_plane *plane, int cx, int cy, float *distance);
+} denoise_kernels;
+const denoise_kernels *denoise_kernels_baseline(void);
+const denoise_kernels *denoise_kernels_avx2(void);
 
 /* Runs body(job, item) for item in [0, count) on `threads` threads (items
  * handed out through an atomic counter: any item's result must depend on

@@ -1,4 +1,4 @@
-/* nlmeans.c — NL-means patch distances on a noisy colour buffer with a
+/* nlmeans_body.h — NL-means patch distances on a noisy colour buffer with a
  * per-pixel variance (Rousselle, Knaus and Zwicker 2012, "Adaptive
  * rendering with non-local means filtering", Eq. 7–8): per pixel pair and
  * channel,
@@ -20,12 +20,19 @@
  * synthetic image whose error is bias (tests/test_denoise.c) the estimate
  * read 0.86, 0.77, 0.92, 1.05 of the truth at σ = 1, 0.5, 0.25, 0.1
  * (with it 0.84, 0.70, …), and the denoised relMSE changed by −1 % … +0.3 %
- * on smallpt and cornell at 4–256 spp. */
+ * on smallpt and cornell at 4–256 spp.
+ *
+ * Included by denoise/kernels.c for the baseline instruction set and by
+ * denoise/kernels_avx2.c for AVX2 (internal/denoise.h says why both give
+ * the same distances). */
+#ifndef RT_NLMEANS_BODY_H
+#define RT_NLMEANS_BODY_H
+
 #include <math.h>
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "../internal/denoise.h"
+#include "denoise.h"
 
 #define NLMEANS_EPSILON 1e-10f
 
@@ -64,11 +71,10 @@ static void region_load(const denoise_plane *plane, int cx, int cy, window_regio
     }
 }
 
-/* Compiled for AVX2 too, picked at load time: the lanes are the window's
- * columns, each summing its terms in the same order (no FMA), so the
- * distances are the same. */
-__attribute__((target_clones("avx2", "default")))
-void denoise_nlmeans_window(const denoise_plane *plane, int cx, int cy, float *distance)
+/* denoise_nlmeans_window (internal/denoise.h) for the instruction set this
+ * is compiled for: the lanes are the window's columns, each summing its
+ * terms in the patch's order. */
+static void nlmeans_window(const denoise_plane *plane, int cx, int cy, float *distance)
 {
     enum { P = 2 * PATCH + 1 };
     const int w = plane->width, h = plane->height;
@@ -103,3 +109,5 @@ void denoise_nlmeans_window(const denoise_plane *plane, int cx, int cy, float *d
         }
     }
 }
+
+#endif
