@@ -2,55 +2,60 @@
  * Each pdf is stated in sampling.h and checked by a chi-square test. */
 #include "../internal/sampling.h"
 
-static double horner(const double *coefficients, int count, double x)
-{
-    double p = coefficients[0];
-    for (int i = 1; i < count; i++)
-        p = p * x + coefficients[i];
-    return p;
-}
-
 /* sin and cos of |x| ≤ π/4 by their Taylor series to x¹⁷ and x¹⁸ (the
  * first omitted terms are below 2⁻⁵³ there): inline arithmetic instead of
- * a libm call, which the warps below make once per bounce. */
+ * a libm call, which the warps below make once per bounce. Horner's rule
+ * written out, coefficient by coefficient: as a loop over an array it cost
+ * two and a half times the instructions. */
 static void sincos_octant(double x, double *s, double *c)
 {
-    /* (sin x − x)/x³ and (1 − cos x)/x² as polynomials in x². */
-    static const double sin_series[] = {1.0 / 355687428096000.0, -1.0 / 1307674368000.0,
-                                        1.0 / 6227020800.0,      -1.0 / 39916800.0,
-                                        1.0 / 362880.0,          -1.0 / 5040.0,
-                                        1.0 / 120.0,             -1.0 / 6.0};
-    static const double cos_series[] = {-1.0 / 6402373705728000.0, 1.0 / 20922789888000.0,
-                                        -1.0 / 87178291200.0,      1.0 / 479001600.0,
-                                        -1.0 / 3628800.0,          1.0 / 40320.0,
-                                        -1.0 / 720.0,              1.0 / 24.0,
-                                        -0.5};
-    double x2 = x * x;
-    *s = x + x * x2 * horner(sin_series, 8, x2);
-    *c = 1.0 + x2 * horner(cos_series, 9, x2);
+    /* (sin x − x)/x³ and (1 − cos x)/x² as polynomials in z = x². */
+    double z = x * x;
+    double sin_poly =
+        -1.0 / 6.0 +
+        z * (1.0 / 120.0 +
+             z * (-1.0 / 5040.0 +
+                  z * (1.0 / 362880.0 +
+                       z * (-1.0 / 39916800.0 +
+                            z * (1.0 / 6227020800.0 +
+                                 z * (-1.0 / 1307674368000.0 + z * (1.0 / 355687428096000.0)))))));
+    double cos_poly =
+        -0.5 +
+        z * (1.0 / 24.0 +
+             z * (-1.0 / 720.0 +
+                  z * (1.0 / 40320.0 +
+                       z * (-1.0 / 3628800.0 +
+                            z * (1.0 / 479001600.0 +
+                                 z * (-1.0 / 87178291200.0 +
+                                      z * (1.0 / 20922789888000.0 +
+                                           z * (-1.0 / 6402373705728000.0))))))));
+    *s = x + x * z * sin_poly;
+    *c = 1.0 + z * cos_poly;
 }
 
 /* sin and cos of 2πt for t ∈ [0, 1). The reduction is exact in binary:
  * 8t = octant + r. In octant k the angle is (k − k mod 2)·π/4 + r·π/4, or
  * for odd k, (k + 1)·π/4 − (1 − r)·π/4: a quadrant's multiple of π/2 plus
- * or minus at most π/4, whose sine and cosine swap roles. */
+ * or minus at most π/4, whose sine and cosine swap roles. Selects and signs
+ * rather than branches: t is random, so a branch on its octant would be
+ * mispredicted most of the time. */
 static void sincos_turns(double t, double *s, double *c)
 {
     double scaled = 8.0 * t;
     int octant = (int)scaled;
     double r = scaled - octant;
-    if (octant & 1)
-        r = 1.0 - r; /* measured back from the next multiple of π/4 */
-    double sr, cr;
-    sincos_octant(r * (M_PI / 4.0), &sr, &cr);
-    /* (a, b) = (sin, cos) of the angle past the quadrant's start. */
-    double a = (octant & 1) ? cr : sr, b = (octant & 1) ? sr : cr;
-    switch ((octant >> 1) & 3) {
-    case 0: *s = a; *c = b; return;
-    case 1: *s = b; *c = -a; return;
-    case 2: *s = -a; *c = -b; return;
-    default: *s = -b; *c = a; return;
-    }
+    /* odd ? 1 − r : r, exactly: (−1)·r and 0 + r round nothing. */
+    double odd = octant & 1;
+    double sin_cos[2];
+    sincos_octant((odd + (1.0 - 2.0 * odd) * r) * (M_PI / 4.0), &sin_cos[0], &sin_cos[1]);
+    /* Quadrant q = octant/2 maps (sin, cos) of the angle past its start,
+     * (a, b), to (a, b), (b, −a), (−a, −b), (−b, a): a swap for odd q on
+     * top of the odd octant's, sin negated for q = 2, 3, cos for q = 1, 2. */
+    int quadrant = (octant >> 1) & 3;
+    int swap = (octant ^ quadrant) & 1;
+    double sin_sign = 1.0 - (quadrant & 2), cos_sign = 1.0 - ((quadrant + 1) & 2);
+    *s = sin_sign * sin_cos[swap];
+    *c = cos_sign * sin_cos[swap ^ 1];
 }
 
 void sample_concentric_disk(double u, double v, double *x, double *y)
@@ -89,7 +94,7 @@ rt_vec3 sample_cone(double u, double v, double one_minus_cos_max)
      * tiny cones where 1 − cos²θ would cancel. */
     double one_minus_cos = u * one_minus_cos_max;
     double cos_theta = 1.0 - one_minus_cos;
-    double sin_theta = sqrt(fmax(0.0, one_minus_cos * (2.0 - one_minus_cos)));
+    double sin_theta = sqrt(max2(one_minus_cos * (2.0 - one_minus_cos), 0.0));
     double s, c;
     sincos_turns(v, &s, &c); /* φ = 2πv */
     return vec3(c * sin_theta, s * sin_theta, cos_theta);
