@@ -193,3 +193,123 @@ Test(light_setup, a_light_keeps_its_first_constraints)
     area_light_free(&lights[0]);
     rt_scene_free(&scene);
 }
+
+/* light.c's target before aim_order: every constraint in index order, the
+ * first of the smallest bounds kept; the light itself from within it. */
+static void reference_target(const area_light *light, rt_vec3 p, rt_vec3 *center, double *radius)
+{
+    *center = light->center;
+    *radius = light->radius;
+    for (int i = 0; i < light->constraint_count; i++) {
+        const light_constraint *c = &light->constraints[i];
+        bool inside = vec3_norm2(vec3_sub(p, c->center)) < c->radius2;
+        double r = inside ? c->inside_radius : c->outside_radius;
+        if (r < *radius) {
+            *center = inside ? c->inside_center : c->outside_center;
+            *radius = r;
+        }
+    }
+    if (*radius > 0.0 && vec3_norm2(vec3_sub(p, *center)) <= *radius * *radius) {
+        *center = light->center;
+        *radius = light->radius;
+    }
+}
+
+/* The pdf area_light_pdf gives toward the centre of the reference target
+ * (1/(2π(1 − cos θmax)) of its cone, 1/4π from inside it, 0 if none): a
+ * target of another radius or centre gives another number. */
+static double reference_pdf(const area_light *light, rt_vec3 p, rt_vec3 *direction)
+{
+    rt_vec3 center;
+    double radius;
+    reference_target(light, p, &center, &radius);
+    rt_vec3 to_center = vec3_sub(center, p);
+    double d2 = vec3_norm2(to_center);
+    *direction = d2 > 0.0 ? vec3_scale(to_center, 1.0 / sqrt(d2)) : vec3(0, 0, 1);
+    if (radius == 0.0)
+        return 0.0;
+    if (d2 <= radius * radius)
+        return 1.0 / (4.0 * M_PI);
+    double sin2 = radius * radius / d2;
+    return 1.0 / (2.0 * M_PI * (sin2 / (1.0 + sqrt(fmax(0.0, 1.0 - sin2)))));
+}
+
+/* Light 0 of a unit light at the origin cut by two spheres of radius 2 at
+ * (±1.5, 0, 0) (indices 0 and 2): from outside both, the two parts beyond
+ * them have equal bounds (radius √(1 − 1/16), centres (∓1/4, 0, 0)). */
+static void add_symmetric_cuts(rt_scene *scene)
+{
+    rt_sphere left = {vec3(-1.5, 0, 0), 2.0, 0, 0, {0, 0, 0}};
+    rt_sphere light = {vec3(0, 0, 0), 1.0, 1, 0, {0, 0, 0}};
+    rt_sphere right = {vec3(1.5, 0, 0), 2.0, 0, 0, {0, 0, 0}};
+    rt_scene_add_sphere(scene, &left);
+    rt_scene_add_sphere(scene, &light);
+    rt_scene_add_sphere(scene, &right);
+}
+
+static void add_random_spheres(rt_scene *scene, test_rng *rng, int n, double box)
+{
+    for (int i = 0; i < n; i++) {
+        rt_sphere s = {vec3(box * (2 * test_rng_uniform(rng) - 1), box * (2 * test_rng_uniform(rng) - 1),
+                            box * (2 * test_rng_uniform(rng) - 1)),
+                       0.05 * pow(100.0, test_rng_uniform(rng)), test_rng_uniform(rng) < 0.3, 0, {0, 0, 0}};
+        rt_scene_add_sphere(scene, &s);
+    }
+}
+
+/* Compares area_light_pdf with the scan's at random points; the count of
+ * points compared. */
+static int expect_same_targets(const rt_scene *scene, test_rng *rng, double box, int trial)
+{
+    int n = scene->sphere_count, count = -1, compared = 0;
+    area_light *lights = malloc(sizeof *lights * (size_t)n);
+    int *light_of_sphere = malloc(sizeof *light_of_sphere * (size_t)n);
+    cr_assert(lights && light_of_sphere);
+    cr_assert_eq(area_lights_init(lights, &count, light_of_sphere, scene), RT_OK);
+    for (int l = 0; l < count; l++) {
+        for (int k = 0; lights[l].constraint_count > 0 && k < 200; k++) {
+            rt_vec3 p = vec3(box * (2 * test_rng_uniform(rng) - 1), box * (2 * test_rng_uniform(rng) - 1),
+                             box * (2 * test_rng_uniform(rng) - 1));
+            rt_vec3 direction;
+            double expected = reference_pdf(&lights[l], p, &direction);
+            /* Toward the centre the cone test passes unless the cone is as
+             * thin as the rounding of the two axes. */
+            if (expected > 1e12)
+                continue;
+            double pdf = area_light_pdf(&lights[l], p, -1, direction);
+            cr_assert_eq(pdf, expected, "trial %d light %d point %d: pdf %.17g, scan %.17g", trial,
+                         l, k, pdf, expected);
+            compared++;
+        }
+        area_light_free(&lights[l]);
+    }
+    free(lights);
+    free(light_of_sphere);
+    return compared;
+}
+
+/* light_target visits the constraints by their smaller part and stops
+ * early; it must aim where the scan of every one in index order aims, ties
+ * included (trial 0: equal bounds with different centres). */
+Test(light_setup, samples_aim_where_a_scan_of_every_constraint_aims)
+{
+    test_rng rng;
+    test_rng_seed(&rng, 33);
+    int compared = 0;
+    for (int trial = 0; trial < 20; trial++) {
+        rt_scene scene;
+        rt_scene_init(&scene);
+        rt_material grey = {.type = RT_MATERIAL_DIFFUSE, .albedo = {0.5, 0.5, 0.5}};
+        rt_material lamp = {.type = RT_MATERIAL_DIFFUSE, .emission = {1, 1, 1}};
+        rt_scene_add_material(&scene, &grey);
+        rt_scene_add_material(&scene, &lamp);
+        double box = trial == 0 ? 4.0 : 1.0 + 5.0 * test_rng_uniform(&rng);
+        if (trial == 0)
+            add_symmetric_cuts(&scene);
+        else
+            add_random_spheres(&scene, &rng, 20 + (int)(test_rng_uniform(&rng) * 100), box);
+        compared += expect_same_targets(&scene, &rng, box, trial);
+        rt_scene_free(&scene);
+    }
+    cr_expect_gt(compared, 2000, "only %d points compared", compared);
+}

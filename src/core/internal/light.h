@@ -49,6 +49,9 @@ typedef struct area_light {
     double radius;
     rt_vec3 radiance;
     light_constraint *constraints;
+    /* The constraints' indices by the smaller of their two parts' radii,
+     * ascending (ties in index order): light_target's scan stops early. */
+    int *aim_order;
     int constraint_count;
 } area_light;
 

@@ -14,7 +14,7 @@
 #include "../internal/sphere.h"
 
 /* 1 − cos θmax for sin²θmax = x, without cancellation for small cones. */
-static double one_minus_cos_from_sin2(double x) { return x / (1.0 + sqrt(fmax(0.0, 1.0 - x))); }
+static double one_minus_cos_from_sin2(double x) { return x / (1.0 + sqrt(max2(1.0 - x, 0.0))); }
 
 /* Bounding sphere of the part of the light (centre C, radius R) beyond the
  * plane at signed distance x from C along unit u: the cap of height R − x
@@ -111,6 +111,30 @@ static bool consider(void *context, uint32_t i)
     return true;
 }
 
+/* The smaller of the two parts' bounds: the least radius a constraint can
+ * give light_target. */
+static double smaller_part(const light_constraint *c)
+{
+    return min2(c->inside_radius, c->outside_radius);
+}
+
+/* light->aim_order: the constraints by their smaller part, ascending, ties
+ * in index order (an insertion sort: at most LIGHT_MAX_CONSTRAINTS). */
+static rt_status constraint_aim_order(area_light *light)
+{
+    light->aim_order = malloc(sizeof *light->aim_order * ((size_t)light->constraint_count + 1));
+    if (!light->aim_order)
+        return RT_ERR_NOMEM;
+    for (int k = 0; k < light->constraint_count; k++) {
+        double key = smaller_part(&light->constraints[k]);
+        int at = k;
+        for (; at > 0 && smaller_part(&light->constraints[light->aim_order[at - 1]]) > key; at--)
+            light->aim_order[at] = light->aim_order[at - 1];
+        light->aim_order[at] = k;
+    }
+    return RT_OK;
+}
+
 /* One light's constraints, from the spheres whose boxes meet its box,
  * in index order: the order a scan of every sphere gives, which
  * light_target's ties and the caustic caps depend on. */
@@ -125,7 +149,7 @@ static rt_status light_constraints(area_light *light, const rt_scene *scene, con
     for (int k = 0; k < found.count; k++)
         constraint_of(light, &scene->spheres[found.kept[k]], found.kept[k], &light->constraints[k]);
     light->constraint_count = found.count;
-    return RT_OK;
+    return constraint_aim_order(light);
 }
 
 rt_status area_lights_init(area_light *lights, int *count, int *light_of_sphere,
@@ -165,31 +189,45 @@ rt_status area_lights_init(area_light *lights, int *count, int *light_of_sphere,
 void area_light_free(area_light *light)
 {
     free(light->constraints);
+    free(light->aim_order);
     light->constraints = NULL;
+    light->aim_order = NULL;
     light->constraint_count = 0;
 }
 
+/* A sphere light samples toward: the light itself or the bound of a part
+ * of it (centre, radius). */
+typedef struct light_aim {
+    rt_vec3 center;
+    double radius;
+    bool is_light;
+} light_aim;
+
 /* The sphere to aim light samples at from p: the smallest bound of the part
  * of the light reachable from p, or the light itself. Radius 0: the light is
- * unreachable from p. */
-static void light_target(const area_light *light, rt_vec3 p, rt_vec3 *center, double *radius)
+ * unreachable from p. Of equal bounds the constraint first in index order
+ * wins, as in a scan of every constraint in that order; the scan goes in
+ * aim_order instead, so that it stops at the first constraint whose smaller
+ * part is no smaller than the bound found (smallpt: it tests two of six).
+ * The larger part of a constraint is always the light itself (cap_bound),
+ * so one that gives a bound below R gives its smaller part: equal bounds
+ * come from equal keys, which aim_order keeps in index order. */
+static light_aim light_target(const area_light *light, rt_vec3 p)
 {
-    *center = light->center;
-    *radius = light->radius;
-    for (int i = 0; i < light->constraint_count; i++) {
-        const light_constraint *c = &light->constraints[i];
+    light_aim aim = {light->center, light->radius, true};
+    for (int k = 0; k < light->constraint_count; k++) {
+        const light_constraint *c = &light->constraints[light->aim_order[k]];
+        if (smaller_part(c) >= aim.radius)
+            break; /* so is every later one's: none gives a smaller bound */
         bool inside = vec3_norm2(vec3_sub(p, c->center)) < c->radius2;
         double r = inside ? c->inside_radius : c->outside_radius;
-        if (r < *radius) {
-            *center = inside ? c->inside_center : c->outside_center;
-            *radius = r;
-        }
+        if (r < aim.radius)
+            aim = (light_aim){inside ? c->inside_center : c->outside_center, r, false};
     }
     /* From within a bound the cone would cover everything: aim at the light. */
-    if (*radius > 0.0 && vec3_norm2(vec3_sub(p, *center)) <= *radius * *radius) {
-        *center = light->center;
-        *radius = light->radius;
-    }
+    if (aim.radius > 0.0 && vec3_norm2(vec3_sub(p, aim.center)) <= aim.radius * aim.radius)
+        aim = (light_aim){light->center, light->radius, true};
+    return aim;
 }
 
 bool area_light_sample(const area_light *light, rt_vec3 p, int object, double u, double v,
@@ -197,9 +235,9 @@ bool area_light_sample(const area_light *light, rt_vec3 p, int object, double u,
 {
     if (object == light->sphere)
         return false;
-    rt_vec3 target;
-    double target_radius;
-    light_target(light, p, &target, &target_radius);
+    light_aim aim = light_target(light, p);
+    rt_vec3 target = aim.center;
+    double target_radius = aim.radius;
     if (target_radius == 0.0)
         return false;
     rt_vec3 to_center = vec3_sub(target, p);
@@ -259,9 +297,9 @@ double area_light_pdf(const area_light *light, rt_vec3 p, int object, rt_vec3 di
 {
     if (object == light->sphere)
         return 0.0;
-    rt_vec3 target;
-    double target_radius;
-    light_target(light, p, &target, &target_radius);
+    light_aim aim = light_target(light, p);
+    rt_vec3 target = aim.center;
+    double target_radius = aim.radius;
     if (target_radius == 0.0)
         return 0.0;
     rt_vec3 to_center = vec3_sub(target, p);
