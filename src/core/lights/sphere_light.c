@@ -212,7 +212,7 @@ typedef struct light_aim {
  * The larger part of a constraint is always the light itself (cap_bound),
  * so one that gives a bound below R gives its smaller part: equal bounds
  * come from equal keys, which aim_order keeps in index order. */
-static light_aim light_target(const area_light *light, rt_vec3 p)
+static inline light_aim light_target(const area_light *light, rt_vec3 p)
 {
     light_aim aim = {light->center, light->radius, true};
     for (int k = 0; k < light->constraint_count; k++) {
@@ -230,66 +230,119 @@ static light_aim light_target(const area_light *light, rt_vec3 p)
     return aim;
 }
 
+/* The cone of directions from p toward an aim outside it: its unit axis,
+ * the distance to the aim's centre, 1 − cos θmax and the pdf of a uniform
+ * direction in it. */
+typedef struct aim_cone {
+    rt_vec3 axis;
+    double distance, distance2, one_minus_cos, pdf;
+} aim_cone;
+
+static inline aim_cone cone_toward(const light_aim *aim, rt_vec3 to_center, double d2)
+{
+    double d = sqrt(d2), inv_d = 1.0 / d;
+    /* ρ²/d² divided rather than ρ²·inv_d²: the division runs beside the
+     * square root instead of after it. */
+    double one_minus_cos = one_minus_cos_from_sin2(aim->radius * aim->radius / d2);
+    return (aim_cone){vec3_scale(to_center, inv_d), d, d2, one_minus_cos,
+                      1.0 / (2.0 * M_PI * one_minus_cos)};
+}
+
+/* A direction uniform in the cone, and its coordinates in the cone's frame
+ * (Duff et al. 2017, "Building an Orthonormal Basis, Revisited"). The frame
+ * is orthonormal, so the direction is unit to rounding: no normalize. */
+static inline rt_vec3 cone_direction(const aim_cone *cone, double u, double v, rt_vec3 *local)
+{
+    rt_vec3 t, b;
+    vec3_basis(cone->axis, &t, &b);
+    *local = sample_cone(u, v, cone->one_minus_cos);
+    return vec3_add(vec3_add(vec3_scale(t, local->x), vec3_scale(b, local->y)),
+                    vec3_scale(cone->axis, local->z));
+}
+
+/* Aimed at the light itself from outside it, the sampled angle θ from the
+ * cone's axis gives the distance: t = (d² − R²) / (d cos θ + √(R² − d²
+ * sin²θ)), the near root in the form that never cancels (as sphere_roots). */
+static inline double whole_light_distance(const area_light *light, const aim_cone *cone,
+                                          rt_vec3 local)
+{
+    double R = light->radius, d = cone->distance;
+    double sin2 = local.x * local.x + local.y * local.y;
+    double root = sqrt(max2(R * R - cone->distance2 * sin2, 0.0));
+    return (d - R) * (d + R) / (d * local.z + root);
+}
+
+/* The light sphere's roots along `direction` from p: the distance to its
+ * surface ahead, or ≤ 0 where the ray passes beside it (only possible when
+ * aimed at a part's bound, or by rounding at the rim of the light's cone,
+ * which takes the tangent point's distance). */
+static double light_distance(const area_light *light, const light_aim *aim, rt_vec3 p,
+                             rt_vec3 direction)
+{
+    rt_sphere sphere = {light->center, light->radius, 0, 0, {0, 0, 0}};
+    rt_ray r = {p, direction, 0.0};
+    double t0, t1;
+    if (!sphere_roots(&sphere, &r, &t0, &t1)) {
+        if (!aim->is_light)
+            return 0.0; /* aimed at a part's bound, passed beside the light */
+        t0 = t1 = -vec3_dot(vec3_sub(p, light->center), direction);
+    }
+    return t0 > 0.0 ? t0 : t1;
+}
+
+/* Aimed at a part's bound: whether `direction` from p meets the light, and
+ * where. From outside the light (f = p − C, c = |f|² − R² > 0) both roots
+ * have the sign of b = −f·direction, and the near one is c/q (sphere_roots'
+ * form): the ray meets the light ahead iff the discriminant R² − |f + b
+ * direction|² is ≥ 0 and b > 0. Deciding on these alone leaves the square
+ * root and the division off the path to the caller's branch. From inside
+ * (rounding at a bound's border) the general roots decide. */
+static inline bool part_hit(const area_light *light, const light_aim *aim, rt_vec3 p,
+                            rt_vec3 direction, double *distance)
+{
+    rt_vec3 f = vec3_sub(p, light->center);
+    double R2 = light->radius * light->radius, c = vec3_norm2(f) - R2;
+    if (!(c > 0.0)) {
+        *distance = light_distance(light, aim, p, direction);
+        return *distance > 0.0;
+    }
+    double b = -vec3_dot(f, direction);
+    double discriminant = R2 - vec3_norm2(vec3_madd(f, direction, b));
+    *distance = c / (b + sqrt(max2(discriminant, 0.0)));
+    return discriminant >= 0.0 && b > 0.0;
+}
+
+/* From inside the light every direction sees it: a uniform one. */
+static rt_vec3 uniform_direction(double u, double v)
+{
+    double z = 1.0 - 2.0 * u, s = sqrt(max2(1.0 - z * z, 0.0)), phi = 2.0 * M_PI * v;
+    return vec3(s * cos(phi), s * sin(phi), z);
+}
+
 bool area_light_sample(const area_light *light, rt_vec3 p, int object, double u, double v,
                        light_sample *out)
 {
     if (object == light->sphere)
         return false;
     light_aim aim = light_target(light, p);
-    rt_vec3 target = aim.center;
-    double target_radius = aim.radius;
-    if (target_radius == 0.0)
+    if (aim.radius == 0.0)
         return false;
-    rt_vec3 to_center = vec3_sub(target, p);
+    rt_vec3 to_center = vec3_sub(aim.center, p);
     double d2 = vec3_norm2(to_center);
-    double r2 = target_radius * target_radius;
-    rt_sphere sphere = {light->center, light->radius, 0, 0, {0, 0, 0}};
-    rt_vec3 direction;
-    double pdf;
-    if (d2 > r2 && target_radius == light->radius) {
-        /* Aimed at the light itself: the sampled angle gives the distance,
-         * t = (d² − R²) / (d cos θ + √(R² − d² sin²θ)), the near root in the
-         * form that never cancels (as sphere_roots). */
-        double one_minus_cos = one_minus_cos_from_sin2(r2 / d2);
-        double d = sqrt(d2);
-        rt_vec3 w = vec3_scale(to_center, 1.0 / d), t, b;
-        vec3_basis(w, &t, &b);
-        rt_vec3 local = sample_cone(u, v, one_minus_cos);
-        out->direction =
-            vec3_add(vec3_add(vec3_scale(t, local.x), vec3_scale(b, local.y)), vec3_scale(w, local.z));
-        double sin2 = local.x * local.x + local.y * local.y;
-        double root = sqrt(fmax(0.0, r2 - d2 * sin2));
-        out->distance = (d - target_radius) * (d + target_radius) / (d * local.z + root);
-        out->radiance = light->radiance;
-        out->pdf = 1.0 / (2.0 * M_PI * one_minus_cos);
+    out->radiance = light->radiance;
+    if (d2 <= aim.radius * aim.radius) {
+        out->direction = uniform_direction(u, v);
+        out->pdf = 1.0 / (4.0 * M_PI);
+        out->distance = light_distance(light, &aim, p, out->direction);
         return out->distance > 0.0;
     }
-    if (d2 <= r2) {
-        /* Inside the light: every direction sees it. */
-        double z = 1.0 - 2.0 * u, s = sqrt(fmax(0.0, 1.0 - z * z)), phi = 2.0 * M_PI * v;
-        direction = vec3(s * cos(phi), s * sin(phi), z);
-        pdf = 1.0 / (4.0 * M_PI);
-    } else {
-        double one_minus_cos = one_minus_cos_from_sin2(r2 / d2);
-        rt_vec3 w = vec3_scale(to_center, 1.0 / sqrt(d2)), t, b;
-        vec3_basis(w, &t, &b);
-        rt_vec3 local = sample_cone(u, v, one_minus_cos);
-        direction = vec3_normalize(
-            vec3_add(vec3_add(vec3_scale(t, local.x), vec3_scale(b, local.y)), vec3_scale(w, local.z)));
-        pdf = 1.0 / (2.0 * M_PI * one_minus_cos);
-    }
-    rt_ray r = {p, direction, 0.0};
-    double t0, t1;
-    if (!sphere_roots(&sphere, &r, &t0, &t1)) {
-        if (target_radius != light->radius)
-            return false; /* aimed at a part's bound, passed beside the light */
-        /* Rounding at the cone's rim: take the tangent point's distance. */
-        t0 = t1 = -vec3_dot(vec3_sub(p, light->center), direction);
-    }
-    out->direction = direction;
-    out->distance = t0 > 0.0 ? t0 : t1;
-    out->radiance = light->radiance;
-    out->pdf = pdf;
+    aim_cone cone = cone_toward(&aim, to_center, d2);
+    rt_vec3 local;
+    out->direction = cone_direction(&cone, u, v, &local);
+    out->pdf = cone.pdf;
+    if (!aim.is_light)
+        return part_hit(light, &aim, p, out->direction, &out->distance);
+    out->distance = whole_light_distance(light, &cone, local);
     return out->distance > 0.0;
 }
 
@@ -298,20 +351,16 @@ double area_light_pdf(const area_light *light, rt_vec3 p, int object, rt_vec3 di
     if (object == light->sphere)
         return 0.0;
     light_aim aim = light_target(light, p);
-    rt_vec3 target = aim.center;
-    double target_radius = aim.radius;
-    if (target_radius == 0.0)
+    if (aim.radius == 0.0)
         return 0.0;
-    rt_vec3 to_center = vec3_sub(target, p);
+    rt_vec3 to_center = vec3_sub(aim.center, p);
     double d2 = vec3_norm2(to_center);
-    double r2 = target_radius * target_radius;
-    if (d2 <= r2)
+    if (d2 <= aim.radius * aim.radius)
         return 1.0 / (4.0 * M_PI);
-    double one_minus_cos = one_minus_cos_from_sin2(r2 / d2);
+    aim_cone cone = cone_toward(&aim, to_center, d2);
     /* A direction that reached the light lies in its cone; one aimed at a
      * part's bound must be checked, as sampling never leaves that cone. */
-    if (target_radius != light->radius &&
-        1.0 - vec3_dot(direction, to_center) / sqrt(d2) > one_minus_cos)
+    if (!aim.is_light && 1.0 - vec3_dot(direction, cone.axis) > cone.one_minus_cos)
         return 0.0;
-    return 1.0 / (2.0 * M_PI * one_minus_cos);
+    return cone.pdf;
 }
