@@ -7,7 +7,7 @@
  * a libm call, which the warps below make once per bounce. Horner's rule
  * written out, coefficient by coefficient: as a loop over an array it cost
  * two and a half times the instructions. */
-static void sincos_octant(double x, double *s, double *c)
+static inline void sincos_octant(double x, double *s, double *c)
 {
     /* (sin x − x)/x³ and (1 − cos x)/x² as polynomials in z = x². */
     double z = x * x;
