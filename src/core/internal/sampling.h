@@ -19,6 +19,25 @@ rt_vec3 sample_cosine_hemisphere(double u, double v);
  * one_minus_cos_max is passed separately to keep precision for tiny cones. */
 rt_vec3 sample_cone(double u, double v, double one_minus_cos_max);
 
+/* sample_cone in two halves, the same numbers: the azimuth φ = 2πv, which
+ * depends on v alone (a caller that draws it first overlaps its polynomial
+ * with the work that finds the cone), then the direction at cosθ uniform in
+ * [cos_max, 1] (cos_max = 1 − one_minus_cos_max, in [−1, 1]). */
+typedef struct cone_azimuth {
+    double cos_phi, sin_phi;
+} cone_azimuth;
+
+cone_azimuth sample_cone_azimuth(double v);
+
+static inline rt_vec3 sample_cone_at(double u, double one_minus_cos_max, cone_azimuth phi)
+{
+    /* sin²θ = (1−cosθ)(1+cosθ) keeps digits for tiny cones where 1 − cos²θ
+     * would cancel. */
+    double one_minus_cos = u * one_minus_cos_max;
+    double sin_theta = sqrt(max2(one_minus_cos * (2.0 - one_minus_cos), 0.0));
+    return vec3(phi.cos_phi * sin_theta, phi.sin_phi * sin_theta, 1.0 - one_minus_cos);
+}
+
 /* Pixel filters as warps of one uniform coordinate to an offset from the
  * pixel centre, in pixels; pdf is the filter itself (it integrates to 1). */
 double sample_tent(double u);             /* triangle on [−1, 1] */

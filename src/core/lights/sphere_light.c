@@ -251,11 +251,12 @@ static inline aim_cone cone_toward(const light_aim *aim, rt_vec3 to_center, doub
 /* A direction uniform in the cone, and its coordinates in the cone's frame
  * (Duff et al. 2017, "Building an Orthonormal Basis, Revisited"). The frame
  * is orthonormal, so the direction is unit to rounding: no normalize. */
-static inline rt_vec3 cone_direction(const aim_cone *cone, double u, double v, rt_vec3 *local)
+static inline rt_vec3 cone_direction(const aim_cone *cone, double u, cone_azimuth phi,
+                                     rt_vec3 *local)
 {
     rt_vec3 t, b;
     vec3_basis(cone->axis, &t, &b);
-    *local = sample_cone(u, v, cone->one_minus_cos);
+    *local = sample_cone_at(u, cone->one_minus_cos, phi);
     return vec3_add(vec3_add(vec3_scale(t, local->x), vec3_scale(b, local->y)),
                     vec3_scale(cone->axis, local->z));
 }
@@ -324,6 +325,8 @@ bool area_light_sample(const area_light *light, rt_vec3 p, int object, double u,
 {
     if (object == light->sphere)
         return false;
+    /* First: its polynomial then runs beside light_target and cone_toward. */
+    cone_azimuth phi = sample_cone_azimuth(v);
     light_aim aim = light_target(light, p);
     if (aim.radius == 0.0)
         return false;
@@ -338,7 +341,7 @@ bool area_light_sample(const area_light *light, rt_vec3 p, int object, double u,
     }
     aim_cone cone = cone_toward(&aim, to_center, d2);
     rt_vec3 local;
-    out->direction = cone_direction(&cone, u, v, &local);
+    out->direction = cone_direction(&cone, u, phi, &local);
     out->pdf = cone.pdf;
     if (!aim.is_light)
         return part_hit(light, &aim, p, out->direction, &out->distance);

@@ -88,16 +88,16 @@ rt_vec3 sample_cosine_hemisphere(double u, double v)
     return vec3(x, y, z);
 }
 
+cone_azimuth sample_cone_azimuth(double v)
+{
+    cone_azimuth phi;
+    sincos_turns(v, &phi.sin_phi, &phi.cos_phi); /* φ = 2πv */
+    return phi;
+}
+
 rt_vec3 sample_cone(double u, double v, double one_minus_cos_max)
 {
-    /* cosθ uniform in [cos_max, 1]; sin²θ = (1−cosθ)(1+cosθ) keeps digits for
-     * tiny cones where 1 − cos²θ would cancel. */
-    double one_minus_cos = u * one_minus_cos_max;
-    double cos_theta = 1.0 - one_minus_cos;
-    double sin_theta = sqrt(max2(one_minus_cos * (2.0 - one_minus_cos), 0.0));
-    double s, c;
-    sincos_turns(v, &s, &c); /* φ = 2πv */
-    return vec3(c * sin_theta, s * sin_theta, cos_theta);
+    return sample_cone_at(u, one_minus_cos_max, sample_cone_azimuth(v));
 }
 
 double sample_tent(double u)
