@@ -98,6 +98,26 @@ static void expect_same_constraints(const rt_scene *scene, const area_light *lig
     free(expected);
 }
 
+/* A scene with a grey material (0) and an emissive one (1). */
+static void init_scene_with_lamp(rt_scene *scene)
+{
+    rt_scene_init(scene);
+    rt_material grey = {.type = RT_MATERIAL_DIFFUSE, .albedo = {0.5, 0.5, 0.5}};
+    rt_material lamp = {.type = RT_MATERIAL_DIFFUSE, .emission = {1, 1, 1}};
+    cr_assert(rt_scene_add_material(scene, &grey) == 0);
+    cr_assert(rt_scene_add_material(scene, &lamp) == 1);
+}
+
+/* A sphere in the cube of half-side `box`, of radius r_min · ratio^u, a
+ * light three times in ten. */
+static rt_sphere random_sphere(test_rng *rng, double box, double r_min, double ratio)
+{
+    rt_sphere s = {vec3(box * (2 * test_rng_uniform(rng) - 1), box * (2 * test_rng_uniform(rng) - 1),
+                        box * (2 * test_rng_uniform(rng) - 1)),
+                   r_min * pow(ratio, test_rng_uniform(rng)), test_rng_uniform(rng) < 0.3, 0, {0, 0, 0}};
+    return s;
+}
+
 /* Scenes of spheres with radii over three decades in a small box: lights
  * cut by spheres, inside them, containing them, and touching at a point
  * (a sphere placed at exactly R + r on an axis). */
@@ -108,17 +128,11 @@ Test(light_setup, constraints_equal_the_scan_of_every_sphere_on_random_scenes)
     int total_pairs = 0;
     for (int trial = 0; trial < 40; trial++) {
         rt_scene scene;
-        rt_scene_init(&scene);
-        rt_material grey = {.type = RT_MATERIAL_DIFFUSE, .albedo = {0.5, 0.5, 0.5}};
-        rt_material lamp = {.type = RT_MATERIAL_DIFFUSE, .emission = {1, 1, 1}};
-        cr_assert(rt_scene_add_material(&scene, &grey) == 0);
-        cr_assert(rt_scene_add_material(&scene, &lamp) == 1);
+        init_scene_with_lamp(&scene);
         int n = 20 + (int)(test_rng_uniform(&rng) * 400);
         double box = 1.0 + 30.0 * test_rng_uniform(&rng);
         for (int i = 0; i < n; i++) {
-            rt_sphere s = {vec3(box * (2 * test_rng_uniform(&rng) - 1), box * (2 * test_rng_uniform(&rng) - 1),
-                                box * (2 * test_rng_uniform(&rng) - 1)),
-                           0.01 * pow(1000.0, test_rng_uniform(&rng)), test_rng_uniform(&rng) < 0.3, 0, {0, 0, 0}};
+            rt_sphere s = random_sphere(&rng, box, 0.01, 1000.0);
             if (i % 17 == 5 && i > 0) { /* touching the previous sphere */
                 const rt_sphere *prev = &scene.spheres[i - 1];
                 s.center = vec3_add(prev->center, vec3(prev->radius + s.radius, 0, 0));
@@ -250,9 +264,7 @@ static void add_symmetric_cuts(rt_scene *scene)
 static void add_random_spheres(rt_scene *scene, test_rng *rng, int n, double box)
 {
     for (int i = 0; i < n; i++) {
-        rt_sphere s = {vec3(box * (2 * test_rng_uniform(rng) - 1), box * (2 * test_rng_uniform(rng) - 1),
-                            box * (2 * test_rng_uniform(rng) - 1)),
-                       0.05 * pow(100.0, test_rng_uniform(rng)), test_rng_uniform(rng) < 0.3, 0, {0, 0, 0}};
+        rt_sphere s = random_sphere(rng, box, 0.05, 100.0);
         rt_scene_add_sphere(scene, &s);
     }
 }
@@ -298,11 +310,7 @@ Test(light_setup, samples_aim_where_a_scan_of_every_constraint_aims)
     int compared = 0;
     for (int trial = 0; trial < 20; trial++) {
         rt_scene scene;
-        rt_scene_init(&scene);
-        rt_material grey = {.type = RT_MATERIAL_DIFFUSE, .albedo = {0.5, 0.5, 0.5}};
-        rt_material lamp = {.type = RT_MATERIAL_DIFFUSE, .emission = {1, 1, 1}};
-        rt_scene_add_material(&scene, &grey);
-        rt_scene_add_material(&scene, &lamp);
+        init_scene_with_lamp(&scene);
         double box = trial == 0 ? 4.0 : 1.0 + 5.0 * test_rng_uniform(&rng);
         if (trial == 0)
             add_symmetric_cuts(&scene);
