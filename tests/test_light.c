@@ -108,6 +108,30 @@ static void init_scene_with_lamp(rt_scene *scene)
     cr_assert(rt_scene_add_material(scene, &lamp) == 1);
 }
 
+/* A scene's area lights as the renderer prepares them (area_lights_init). */
+typedef struct scene_lights {
+    area_light *lights;
+    int *light_of_sphere;
+    int count;
+} scene_lights;
+
+static scene_lights scene_lights_init(const rt_scene *scene)
+{
+    size_t n = (size_t)scene->sphere_count;
+    scene_lights l = {malloc(sizeof *l.lights * n), malloc(sizeof *l.light_of_sphere * n), -1};
+    cr_assert(l.lights && l.light_of_sphere);
+    cr_assert_eq(area_lights_init(l.lights, &l.count, l.light_of_sphere, scene), RT_OK);
+    return l;
+}
+
+static void scene_lights_free(scene_lights *l)
+{
+    for (int i = 0; i < l->count; i++)
+        area_light_free(&l->lights[i]);
+    free(l->lights);
+    free(l->light_of_sphere);
+}
+
 /* A sphere in the cube of half-side `box`, of radius r_min · ratio^u, a
  * light three times in ten. */
 static rt_sphere random_sphere(test_rng *rng, double box, double r_min, double ratio)
@@ -118,39 +142,60 @@ static rt_sphere random_sphere(test_rng *rng, double box, double r_min, double r
     return s;
 }
 
+/* 20–420 spheres with radii over three decades in a box of half-side
+ * 1–31, every 17th touching the one before at a point (placed at exactly
+ * R + r on an axis). */
+static void add_touching_spheres(rt_scene *scene, test_rng *rng)
+{
+    init_scene_with_lamp(scene);
+    int n = 20 + (int)(test_rng_uniform(rng) * 400);
+    double box = 1.0 + 30.0 * test_rng_uniform(rng);
+    for (int i = 0; i < n; i++) {
+        rt_sphere s = random_sphere(rng, box, 0.01, 1000.0);
+        if (i % 17 == 5 && i > 0) {
+            const rt_sphere *prev = &scene->spheres[i - 1];
+            s.center = vec3_add(prev->center, vec3(prev->radius + s.radius, 0, 0));
+        }
+        cr_assert(rt_scene_add_sphere(scene, &s) == i);
+    }
+}
+
+/* Runs check on `trials` scenes it fills from one random sequence (seeded
+ * with `seed`) and frees; the sum of what the checks counted. */
+typedef int (*scene_check)(rt_scene *scene, test_rng *rng, int trial);
+
+static int over_random_scenes(uint64_t seed, int trials, scene_check check)
+{
+    test_rng rng;
+    test_rng_seed(&rng, seed);
+    int counted = 0;
+    for (int trial = 0; trial < trials; trial++) {
+        rt_scene scene;
+        counted += check(&scene, &rng, trial);
+        rt_scene_free(&scene);
+    }
+    return counted;
+}
+
+/* One scene of add_touching_spheres against the scan of every sphere; the
+ * light-sphere pairs compared. */
+static int constraints_of_touching_spheres(rt_scene *scene, test_rng *rng, int trial)
+{
+    (void)trial;
+    add_touching_spheres(scene, rng);
+    scene_lights l = scene_lights_init(scene);
+    int pairs = 0;
+    expect_same_constraints(scene, l.lights, l.count, l.light_of_sphere, &pairs);
+    scene_lights_free(&l);
+    return pairs;
+}
+
 /* Scenes of spheres with radii over three decades in a small box: lights
  * cut by spheres, inside them, containing them, and touching at a point
  * (a sphere placed at exactly R + r on an axis). */
 Test(light_setup, constraints_equal_the_scan_of_every_sphere_on_random_scenes)
 {
-    test_rng rng;
-    test_rng_seed(&rng, 15);
-    int total_pairs = 0;
-    for (int trial = 0; trial < 40; trial++) {
-        rt_scene scene;
-        init_scene_with_lamp(&scene);
-        int n = 20 + (int)(test_rng_uniform(&rng) * 400);
-        double box = 1.0 + 30.0 * test_rng_uniform(&rng);
-        for (int i = 0; i < n; i++) {
-            rt_sphere s = random_sphere(&rng, box, 0.01, 1000.0);
-            if (i % 17 == 5 && i > 0) { /* touching the previous sphere */
-                const rt_sphere *prev = &scene.spheres[i - 1];
-                s.center = vec3_add(prev->center, vec3(prev->radius + s.radius, 0, 0));
-            }
-            cr_assert(rt_scene_add_sphere(&scene, &s) == i);
-        }
-        area_light *lights = malloc(sizeof *lights * (size_t)n);
-        int *light_of_sphere = malloc(sizeof *light_of_sphere * (size_t)n);
-        int count = -1;
-        cr_assert(lights && light_of_sphere);
-        cr_assert_eq(area_lights_init(lights, &count, light_of_sphere, &scene), RT_OK);
-        expect_same_constraints(&scene, lights, count, light_of_sphere, &total_pairs);
-        for (int i = 0; i < count; i++)
-            area_light_free(&lights[i]);
-        free(lights);
-        free(light_of_sphere);
-        rt_scene_free(&scene);
-    }
+    int total_pairs = over_random_scenes(15, 40, constraints_of_touching_spheres);
     /* The scenes exercise the search: many lights do have constraints. */
     cr_expect_gt(total_pairs, 1000, "only %d light-sphere pairs", total_pairs);
 }
@@ -273,12 +318,10 @@ static void add_random_spheres(rt_scene *scene, test_rng *rng, int n, double box
  * points compared. */
 static int expect_same_targets(const rt_scene *scene, test_rng *rng, double box, int trial)
 {
-    int n = scene->sphere_count, count = -1, compared = 0;
-    area_light *lights = malloc(sizeof *lights * (size_t)n);
-    int *light_of_sphere = malloc(sizeof *light_of_sphere * (size_t)n);
-    cr_assert(lights && light_of_sphere);
-    cr_assert_eq(area_lights_init(lights, &count, light_of_sphere, scene), RT_OK);
-    for (int l = 0; l < count; l++) {
+    scene_lights all = scene_lights_init(scene);
+    const area_light *lights = all.lights;
+    int compared = 0;
+    for (int l = 0; l < all.count; l++) {
         for (int k = 0; lights[l].constraint_count > 0 && k < 200; k++) {
             rt_vec3 p = vec3(box * (2 * test_rng_uniform(rng) - 1), box * (2 * test_rng_uniform(rng) - 1),
                              box * (2 * test_rng_uniform(rng) - 1));
@@ -293,31 +336,29 @@ static int expect_same_targets(const rt_scene *scene, test_rng *rng, double box,
                          l, k, pdf, expected);
             compared++;
         }
-        area_light_free(&lights[l]);
     }
-    free(lights);
-    free(light_of_sphere);
+    scene_lights_free(&all);
     return compared;
 }
 
 /* light_target visits the constraints by their smaller part and stops
  * early; it must aim where the scan of every one in index order aims, ties
  * included (trial 0: equal bounds with different centres). */
+/* Trial 0: add_symmetric_cuts; then 20–120 random spheres in a box of
+ * half-side 1–6; the points compared. */
+static int targets_of_cut_lights(rt_scene *scene, test_rng *rng, int trial)
+{
+    init_scene_with_lamp(scene);
+    double box = trial == 0 ? 4.0 : 1.0 + 5.0 * test_rng_uniform(rng);
+    if (trial == 0)
+        add_symmetric_cuts(scene);
+    else
+        add_random_spheres(scene, rng, 20 + (int)(test_rng_uniform(rng) * 100), box);
+    return expect_same_targets(scene, rng, box, trial);
+}
+
 Test(light_setup, samples_aim_where_a_scan_of_every_constraint_aims)
 {
-    test_rng rng;
-    test_rng_seed(&rng, 33);
-    int compared = 0;
-    for (int trial = 0; trial < 20; trial++) {
-        rt_scene scene;
-        init_scene_with_lamp(&scene);
-        double box = trial == 0 ? 4.0 : 1.0 + 5.0 * test_rng_uniform(&rng);
-        if (trial == 0)
-            add_symmetric_cuts(&scene);
-        else
-            add_random_spheres(&scene, &rng, 20 + (int)(test_rng_uniform(&rng) * 100), box);
-        compared += expect_same_targets(&scene, &rng, box, trial);
-        rt_scene_free(&scene);
-    }
+    int compared = over_random_scenes(33, 20, targets_of_cut_lights);
     cr_expect_gt(compared, 2000, "only %d points compared", compared);
 }
