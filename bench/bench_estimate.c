@@ -264,8 +264,8 @@ static double luminance(const float *rgb)
  * of the luminance (the reference's luminance variance taken at its upper
  * bound, channels fully correlated); and the estimate `rt render` shows
  * (src/cli/progress.c estimate_denoise: rt_denoised_relmse, the
- * denoiser's estimated squared error of the luminance over the 8
- * neighbours' denoised luminance² + ε; it is not negative, but the raw
+ * denoiser's estimated squared error of each channel over the 8
+ * neighbours' denoised value² + ε; it is not negative, but the raw
  * estimate stands in if it ever is, as progress.c does). */
 static bool measure_denoised(rt_renderer *r, const image *ref, const image *var, float *out,
                              float *error, point *pt)

@@ -120,11 +120,11 @@ Test(denoise, constant_image_unchanged)
         s.color[i] = s.half[0][i] = s.half[1][i] = 0.37f;
     for (size_t i = 0; i < 40 * 33; i++)
         s.depth[i] = 2.0f;
-    float *err = malloc(40 * 33 * sizeof(float));
+    float *err = malloc(3 * 40 * 33 * sizeof(float));
     float *out = denoise(&s, 2, err);
     for (size_t i = 0; i < 3 * 40 * 33; i++)
         cr_assert(fabsf(out[i] - 0.37f) <= 1e-6f * 0.37f, "pixel value %zu: %.9g", i / 3, out[i]);
-    for (size_t i = 0; i < 40 * 33; i++)
+    for (size_t i = 0; i < 3 * 40 * 33; i++)
         cr_assert_eq(err[i], 0.0f, "a noise-free pixel's estimated error: %g", err[i]);
     free(err);
     free(out);
@@ -163,11 +163,11 @@ Test(denoise, same_result_for_any_thread_count)
 {
     synthetic s = make_synthetic(97, 61, 40, 0.5, 3);
     size_t n = 97 * 61;
-    float *e1 = malloc(n * sizeof(float)), *e3 = malloc(n * sizeof(float));
+    float *e1 = malloc(3 * n * sizeof(float)), *e3 = malloc(3 * n * sizeof(float));
     float *one = denoise(&s, 1, e1), *two = denoise(&s, 2, NULL), *three = denoise(&s, 3, e3);
     cr_assert(memcmp(one, two, 3 * n * sizeof(float)) == 0, "1 and 2 threads differ");
     cr_assert(memcmp(one, three, 3 * n * sizeof(float)) == 0, "1 and 3 threads differ");
-    cr_assert(memcmp(e1, e3, n * sizeof(float)) == 0, "the error maps of 1 and 3 threads differ");
+    cr_assert(memcmp(e1, e3, 3 * n * sizeof(float)) == 0, "the error maps of 1 and 3 threads differ");
     free(one);
     free(two);
     free(three);
@@ -374,17 +374,15 @@ Test(denoise, firefly_energy_kept_without_blotch)
 
 /* ------------------------------------------------------------ the reported error */
 
-/* The true relMSE of the denoised luminance, per pixel over truth² + 1e-2
- * as rt_denoised_relmse divides. */
-static double luminance_relmse(const float *img, const synthetic *s)
+/* The true relMSE of the denoised image, per channel over truth² + 1e-2
+ * as rt_denoised_relmse divides (and bench/bench_error.c measures). */
+static double bench_relmse(const float *img, const synthetic *s)
 {
     double sum = 0.0;
-    size_t n = (size_t)s->width * (size_t)s->height;
-    for (size_t p = 0; p < n; p++) {
-        const float *o = &img[3 * p], *t = &s->truth[3 * p];
-        double lt = 0.2126 * t[0] + 0.7152 * t[1] + 0.0722 * t[2];
-        double d = 0.2126 * (o[0] - t[0]) + 0.7152 * (o[1] - t[1]) + 0.0722 * (o[2] - t[2]);
-        sum += d * d / (lt * lt + 1e-2);
+    size_t n = 3 * (size_t)s->width * (size_t)s->height;
+    for (size_t i = 0; i < n; i++) {
+        double d = (double)img[i] - s->truth[i];
+        sum += d * d / ((double)s->truth[i] * s->truth[i] + 1e-2);
     }
     return sum / (double)n;
 }
@@ -419,7 +417,7 @@ static synthetic make_patterned(int width, int height, double sigma, double ampl
 /* A synthetic image of noise σ (one of the makers below) denoised with its
  * error estimate, over `seeds` seeds from `first`: the mean estimated
  * relMSE (rt_denoised_relmse) over the mean true relMSE of the denoised
- * luminance. */
+ * image (per channel, as bench/bench_error.c measures it). */
 typedef synthetic (*synthetic_maker)(double sigma, uint64_t seed);
 
 static double estimated_over_true(synthetic_maker make, double sigma, uint64_t first, int seeds)
@@ -427,11 +425,11 @@ static double estimated_over_true(synthetic_maker make, double sigma, uint64_t f
     double est = 0.0, truth = 0.0;
     for (uint64_t seed = first; seed < first + (uint64_t)seeds; seed++) {
         synthetic s = make(sigma, seed);
-        float *e = malloc(96 * 72 * sizeof(float));
+        float *e = malloc(3 * 96 * 72 * sizeof(float));
         cr_assert(e);
         float *out = denoise(&s, 2, e);
         est += rt_denoised_relmse(out, e, 96, 72);
-        truth += luminance_relmse(out, &s);
+        truth += bench_relmse(out, &s);
         free(e);
         free(out);
         synthetic_free(&s);
@@ -457,9 +455,10 @@ static synthetic make_explained_96x72(double sigma, uint64_t seed)
 /* The reported error where the denoiser's error is mostly bias (a pattern
  * in the light that the features do not show, amplitude 0.5, period 12
  * pixels): rt_denoised_relmse is within ±30 % of the true relMSE of the
- * denoised luminance, mean of 4 seeds, at noise σ from 1 to 0.1 of the
- * value (measured 0.86, 0.77, 0.92, 1.05; with the central pair in the
- * NL-means patches 0.84 and 0.70 at σ 1 and 0.5 (it fails there; nlmeans.c
+ * denoised image, mean of 4 seeds, at noise σ from 1 to 0.1 of the value
+ * (measured per channel 0.78, 0.82, 1.11, 1.18; when both were of the
+ * luminance 0.86, 0.77, 0.92, 1.05; with the central pair in the
+ * NL-means patches 0.84 and 0.70 at σ 1 and 0.5 (it fails there; internal/nlmeans_body.h
  * says why); at
  * the old stride of 8, 0.82, 0.73, 1.00, 1.01; the estimate before that,
  * which counted a bias shared by the halves half and mixed candidates' box
@@ -477,8 +476,11 @@ Test(denoise, estimated_relmse_matches_true_relmse_where_error_is_bias)
  * explain the image, so its error is ~1/100 of the noise and one image's
  * estimate is about as noisy as it is large: seed 20 alone at σ 0.3 reads
  * −0.3×): the mean over 8 seeds of rt_denoised_relmse is within a factor
- * of 2 of the true relMSE at σ 1 to 0.1 (measured 0.97, 1.17, 1.58, 1.65;
- * at the old stride of 8 0.95, 1.21, 1.39, 1.49;
+ * of 2 of the true relMSE at σ 1 to 0.1 (measured per channel 0.75, 1.01,
+ * 1.61, 1.96: the mix of the chosen candidates' errors reads high where the
+ * raw image is part of the blend, bench/README.md "Error estimate"; of the
+ * luminance 0.97, 1.17, 1.58, 1.65; at the old stride of 8 0.95, 1.21, 1.39,
+ * 1.49;
  * the estimate before, 0.40× below zero, 2.2, 11.8, 77: it did not fall
  * with the noise). */
 Test(denoise, estimated_relmse_tracks_true_relmse_when_nearly_exact)
@@ -490,22 +492,31 @@ Test(denoise, estimated_relmse_tracks_true_relmse_when_nearly_exact)
     }
 }
 
-/* rt_denoised_relmse: error over the 8 neighbours' luminance² + 1e-2 (a
- * corner has 3), the standard error where the sum is below 0, −1 for no
+/* rt_denoised_relmse: each channel's error over that channel's mean over
+ * the 8 neighbours, squared, + 1e-2 (a corner has 3), averaged over pixels
+ * and channels; the standard error where the sum is below 0, −1 for no
  * image. */
-Test(denoise, denoised_relmse_divides_by_the_neighbours)
+Test(denoise, denoised_relmse_divides_each_channel_by_the_neighbours)
 {
-    float rgb[2 * 2 * 3], error[4] = {1.0f, 0.0f, 0.0f, 0.0f};
-    for (int i = 0; i < 12; i++)
-        rgb[i] = 1.0f;
+    float rgb[2 * 2 * 3], error[2 * 2 * 3] = {0};
+    for (int p = 0; p < 4; p++) {
+        rgb[3 * p] = 1.0f;
+        rgb[3 * p + 1] = 2.0f;
+        rgb[3 * p + 2] = 0.5f;
+    }
     rgb[0] = rgb[1] = rgb[2] = 100.0f; /* pixel 0's own value is not its denominator */
-    double expected = 1.0 / (1.0 + 1e-2) / 4.0;
+    error[0] = 1.0f;                   /* pixel 0, red: over 1² + 1e-2 */
+    error[4] = 2.0f;                   /* pixel 1, green: over ((100 + 2 + 2)/3)² + 1e-2 */
+    double g = (100.0 + 2.0 + 2.0) / 3.0;
+    double expected = (1.0 / (1.0 + 1e-2) + 2.0 / (g * g + 1e-2)) / 12.0;
     cr_assert(fabs(rt_denoised_relmse(rgb, error, 2, 2) - expected) < 1e-9 * expected,
               "%.9g, expected %.9g", rt_denoised_relmse(rgb, error, 2, 2), expected);
     /* A sum below 0: its standard error √(Σ term²)/n stands in. */
-    rgb[0] = rgb[1] = rgb[2] = 1.0f;
-    error[1] = -3.0f;
-    double se = sqrt(1.0 + 9.0) / (1.0 + 1e-2) / 4.0;
+    for (int i = 0; i < 12; i++)
+        rgb[i] = 1.0f;
+    error[4] = 0.0f;
+    error[5] = -3.0f;
+    double se = sqrt(1.0 + 9.0) / (1.0 + 1e-2) / 12.0;
     cr_assert(fabs(rt_denoised_relmse(rgb, error, 2, 2) - se) < 1e-9 * se, "%.9g, expected %.9g",
               rt_denoised_relmse(rgb, error, 2, 2), se);
     cr_assert_eq(rt_denoised_relmse(rgb, error, 0, 2), -1.0);

@@ -57,7 +57,7 @@ bool estimate_denoise(render_estimate *e, const rt_renderer *renderer, float *ou
     int width, height;
     rt_renderer_size(renderer, &width, &height);
     size_t n = (size_t)width * (size_t)height;
-    float *error = malloc(n * sizeof *error);
+    float *error = malloc(3 * n * sizeof *error);
     if (!error) {
         snprintf(err->message, sizeof err->message, "out of memory for the denoiser's error");
         return false;

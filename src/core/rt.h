@@ -728,8 +728,8 @@ typedef struct rt_denoise_options {
     rt_write_cancelled_fn cancelled; /* asked now and then: true stops (RT_ERR_CANCELLED); may be NULL */
     void *context;
     float *error;                    /* may be NULL: the estimated squared error of each
-                                        denoised pixel's luminance (width×height), at most
-                                        about the raw image's; noisy, so a pixel's may be
+                                        denoised pixel's channels (width×height×3, RGB), at
+                                        most about the raw image's; noisy, so a value may be
                                         negative: average it over a region or the image
                                         (rt_denoised_relmse) */
 } rt_denoise_options;
@@ -754,8 +754,9 @@ rt_status rt_renderer_denoise(const rt_renderer *renderer, const rt_denoise_opti
                               float *out, rt_error *err);
 
 /* The denoised image's relMSE estimated from rt_denoise's per-pixel error
- * (options->error) and the denoised image rgb (width×height×3): per pixel,
- * the error over m² + 1e-2 with m the mean luminance of its 8 neighbours,
+ * (options->error, RGB) and the denoised image rgb (width×height×3): per
+ * pixel and channel, the error over m² + 1e-2 with m the channel's mean
+ * over the pixel's 8 neighbours,
  * averaged over the image (README "Error estimate"), or where that mean
  * is not above 0 its standard error √(Σ term²)/pixels; −1 for a NULL
  * buffer or an empty size. */

@@ -34,8 +34,9 @@
  *     over a 5×5 window; each pixel takes the candidate of least estimated error, and
  *     the choice is box-filtered 5×5 so that the blend has no seams. The
  *     shares' mix of the chosen candidates' reported errors (report_term:
- *     against the uncut halves, the shared bias counted whole), each bounded
- *     by the raw image's (candidate_error), is options->error.
+ *     against the uncut halves, the shared bias counted whole, per channel
+ *     as the relMSE is measured), each bounded by the raw image's
+ *     (candidate_error), is options->error.
  *  6. a low-frequency energy correction gives what the filter moved
  *     back within 16 pixels and keeps the image's sum exactly
  *     (phase_energy_*).
@@ -78,11 +79,12 @@ static const float BANDWIDTHS[] = {0.5f, 1.0f, 2.0f};
  * at 16/64 spp relMSE 8.64e-3/3.22e-3 → 8.37e-3/2.95e-3 (7×7: 6.6e-3 at 16 spp but 7.4e-3 at
  * 64, so not further). */
 #define CHOICE_RADIUS 2
-/* Per candidate, the selection's error term (phase_error) and the one
- * options->error reports; then whether a half was cut (1) or not (0). */
-#define ERROR_TERMS (2 * CANDIDATES + 1)
+/* Per candidate, the selection's error term (phase_error, of the
+ * luminance); then per candidate the three (RGB) that options->error
+ * reports; then whether a half was cut (1) or not (0). */
+#define ERROR_TERMS (4 * CANDIDATES + 1)
 #define REPORT_TERM CANDIDATES
-#define CUT_TERM (2 * CANDIDATES)
+#define CUT_TERM (4 * CANDIDATES)
 #define ENERGY_RADIUS 16
 #define OUTLIER_RADIUS 2
 /* 6 σ. Without the cut → 4 σ: smallpt 128×96 at 16 spp 5.7× → 8.3× less relMSE than raw
@@ -512,7 +514,13 @@ static void candidate_color(const denoise_job *j, size_t p, int k, float *rgb)
  * (their noise is nearly independent; a bias they share cancels in F_a −
  * F_b). The selection's term (phase_error) counts a shared bias half and
  * compares with the cut halves, which serves choosing (every candidate is
- * compared alike) but reads 0.14–0.24× the truth on materials. */
+ * compared alike) but reads 0.14–0.24× the truth on materials. It is taken
+ * per channel: the relMSE it estimates is measured per channel, and where
+ * the image is coloured the luminance's relative error is the smaller (on
+ * cornell 128² the denoised image's RGB relMSE is 1.08–1.24× its
+ * luminance's, and the luminance estimate read 0.59 and 0.55× the RGB
+ * truth at 4 and 8 spp; per channel 0.58 and 0.57, bench/README.md "Error
+ * estimate"). */
 static float report_term(float fa, float fb, float a, float b)
 {
     return 0.5f * ((fa - b) * (fa - b) + (fb - a) * (fb - a)) - 0.5f * (a - b) * (a - b) -
@@ -533,22 +541,25 @@ static void phase_error(void *arg, int y)
         float v = j->var_lum[p];
         float *e = &j->error_raw[p * ERROR_TERMS];
         float la = luminance(&j->half[0][3 * p]), lb = luminance(&j->half[1][3 * p]);
-        float ra = j->lum[3 * p], rb = j->lum[3 * p + 1]; /* the halves before the cut */
+        const float *ra = &j->raw_half[0][3 * p], *rb = &j->raw_half[1][3 * p]; /* before the cut */
         for (int k = 0; k < RAW_CANDIDATE; k++) {
-            float fa = luminance(candidate_half(j, p, k, 0));
-            float fb = luminance(candidate_half(j, p, k, 1));
+            const float *ca = candidate_half(j, p, k, 0), *cb = candidate_half(j, p, k, 1);
+            float fa = luminance(ca), fb = luminance(cb);
             /* Each filtered half against the other raw half, which its values
              * never saw: E[(F_a − b)²] = MSE(F_a) + Var(b) (b enters F_a only
              * through its weights), Var(b) = 2 Var(c). The mean of the two
              * halves has about half their error (their noise is independent). */
             e[k] = 0.25f * ((fa - lb) * (fa - lb) + (fb - la) * (fb - la)) - v;
             if (j->out_error)
-                e[REPORT_TERM + k] = report_term(fa, fb, ra, rb);
+                for (int c = 0; c < 3; c++)
+                    e[REPORT_TERM + 3 * k + c] = report_term(ca[c], cb[c], ra[c], rb[c]);
         }
         e[RAW_CANDIDATE] = v;
         if (j->out_error) {
-            e[REPORT_TERM + RAW_CANDIDATE] = 0.25f * (ra - rb) * (ra - rb);
-            e[CUT_TERM] = la < ra || lb < rb ? 1.0f : 0.0f; /* box-filtered: > 0 if any */
+            for (int c = 0; c < 3; c++)
+                e[REPORT_TERM + 3 * RAW_CANDIDATE + c] = 0.25f * (ra[c] - rb[c]) * (ra[c] - rb[c]);
+            /* box-filtered: > 0 if any half in the box was cut */
+            e[CUT_TERM] = la < j->lum[3 * p] || lb < j->lum[3 * p + 1] ? 1.0f : 0.0f;
         }
     }
 }
@@ -617,16 +628,16 @@ static void phase_select(void *arg, int y)
  *    −100 to −290 relative each, from taking the image's mean below 0).
  * The raw candidate reports the pixel's own (a − b)²/4 of the cut halves,
  * whose mean its value is. */
-static float candidate_error(const denoise_job *j, size_t p, int k)
+static float candidate_error(const denoise_job *j, size_t p, int k, int c)
 {
-    float la = luminance(&j->half[0][3 * p]), lb = luminance(&j->half[1][3 * p]);
-    float own = 0.25f * (la - lb) * (la - lb);
+    float d = j->half[0][3 * p + (size_t)c] - j->half[1][3 * p + (size_t)c];
+    float own = 0.25f * d * d;
     if (k == RAW_CANDIDATE)
         return own;
     const float *e = &j->error[p * ERROR_TERMS];
-    float bound = fmaxf(e[REPORT_TERM + RAW_CANDIDATE], own);
+    float bound = fmaxf(e[REPORT_TERM + 3 * RAW_CANDIDATE + c], own);
     float floor = e[CUT_TERM] > 0.0f ? 0.0f : -bound;
-    return fmaxf(floor, fminf(e[REPORT_TERM + k], bound));
+    return fmaxf(floor, fminf(e[REPORT_TERM + 3 * k + c], bound));
 }
 
 static void phase_output(void *arg, int y)
@@ -645,19 +656,21 @@ static void phase_output(void *arg, int y)
             }
         }
         size_t p = pixel_index(j, x, y);
-        float rgb[3] = {0}, err = 0.0f;
+        float rgb[3] = {0}, err[3] = {0};
         for (int k = 0; k < CANDIDATES; k++) {
             if (!votes[k])
                 continue;
             float share = (float)votes[k] / (float)n, c[3];
             candidate_color(j, p, k, c);
-            for (int ch = 0; ch < 3; ch++)
+            for (int ch = 0; ch < 3; ch++) {
                 rgb[ch] += share * c[ch];
-            err += share * candidate_error(j, p, k);
+                if (j->out_error)
+                    err[ch] += share * candidate_error(j, p, k, ch);
+            }
         }
         memcpy(&j->out[3 * p], rgb, sizeof rgb);
         if (j->out_error)
-            j->out_error[p] = err;
+            memcpy(&j->out_error[3 * p], err, sizeof err);
     }
 }
 

@@ -6,6 +6,7 @@
 #ifndef RT_REGRESSION_BODY_H
 #define RT_REGRESSION_BODY_H
 
+#include <stdbool.h>
 #include <string.h>
 
 #include "denoise.h"
@@ -54,15 +55,21 @@ static void fit_window(const float *features, int width, int height, int cx, int
             int x = cx + wx - DENOISE_RADIUS;
             if (x < 0 || x >= width)
                 continue;
-            float row[N], terms[FIT_TERMS] = {0};
-            denoise_design_row(features, width, x, y, cx, cy, row);
-            triangle_terms(row, terms);
+            float row[N], terms[FIT_TERMS];
+            bool rowed = false; /* the row and its triangle, made when a fit first needs them */
             size_t p = 3 * ((size_t)y * (size_t)width + (size_t)x);
             const float *terms_of = NULL;
             for (int f = 0; f < fits; f++) {
                 float wgt = weight[f][wy * DENOISE_SIDE + wx];
                 if (!(wgt > WEIGHT_CUTOFF))
                     continue;
+                if (!rowed) {
+                    memset(&terms[TRIANGLE + DENOISE_BETA], 0,
+                           (FIT_TERMS - TRIANGLE - DENOISE_BETA) * sizeof(float));
+                    denoise_design_row(features, width, x, y, cx, cy, row);
+                    triangle_terms(row, terms);
+                    rowed = true;
+                }
                 if (terms_of != color[f]) {
                     colour_terms(row, &color[f][p], terms);
                     terms_of = color[f];
