@@ -267,8 +267,8 @@ static double luminance(const float *rgb)
  * denoiser's estimated squared error of each channel over the 8
  * neighbours' denoised value² + ε; it is not negative, but the raw
  * estimate stands in if it ever is, as progress.c does). */
-static bool measure_denoised(rt_renderer *r, const image *ref, const image *var, float *out,
-                             float *error, point *pt)
+static bool measure_denoised(rt_renderer *r, const image *ref, const image *var,
+                             const float *standin, float *out, float *error, point *pt)
 {
     rt_denoise_options d = {.threads = 0, .error = error};
     rt_error err;
@@ -294,7 +294,9 @@ static bool measure_denoised(rt_renderer *r, const image *ref, const image *var,
     }
     pt->dn_truth = (truth - floor) / (3.0 * pixels);
     pt->dn_truth_lum = (lum - lum_floor) / pixels;
-    pt->dn_estimate = rt_denoised_relmse(out, error, ref->width, ref->height);
+    /* Over the stand-in's values, as `rt render` divides (progress.c: its
+     * denoise for the estimates returns the energy within a box). */
+    pt->dn_estimate = rt_denoised_relmse(standin, error, ref->width, ref->height);
     pt->dn_shown = pt->dn_estimate >= 0.0 ? pt->dn_estimate : pt->core;
     return true;
 }
@@ -306,7 +308,8 @@ static bool measure_denoised(rt_renderer *r, const image *ref, const image *var,
 static bool denoise_standin(const rt_renderer *r, float *standin)
 {
     rt_error err;
-    if (rt_renderer_denoise(r, &(rt_denoise_options){0}, standin, &err) == RT_OK)
+    rt_denoise_options o = {.energy_radius = RT_DENOISE_STANDIN_RADIUS};
+    if (rt_renderer_denoise(r, &o, standin, &err) == RT_OK)
         return true;
     fprintf(stderr, "bench_estimate: %s\n", err.message);
     return false;
@@ -327,7 +330,7 @@ static bool measure_render(rt_renderer *r, const options *o, const image *ref, c
     if (!o->denoised)
         return true;
     /* a and b are free again: the denoised image and its error. */
-    return measure_denoised(r, ref, var, a, b, pt);
+    return measure_denoised(r, ref, var, standin, a, b, pt);
 }
 
 /* The sample count whose denoised image stands in at `spp` with

@@ -208,8 +208,9 @@ static double estimate_with_denoised(const rt_renderer *r)
     float *denoised = malloc(3 * (size_t)width * height * sizeof *denoised);
     rt_error err;
     cr_assert_not_null(denoised);
-    cr_assert_eq(rt_renderer_denoise(r, &(rt_denoise_options){0}, denoised, &err), RT_OK, "%s",
-                 err.message);
+    /* As `rt render` makes its stand-in (src/cli/progress.c). */
+    rt_denoise_options standin = {.energy_radius = RT_DENOISE_STANDIN_RADIUS};
+    cr_assert_eq(rt_renderer_denoise(r, &standin, denoised, &err), RT_OK, "%s", err.message);
     double estimate = rt_renderer_estimate_relmse(r, denoised);
     free(denoised);
     return estimate;

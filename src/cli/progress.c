@@ -62,7 +62,8 @@ bool estimate_denoise(render_estimate *e, const rt_renderer *renderer, float *ou
         snprintf(err->message, sizeof err->message, "out of memory for the denoiser's error");
         return false;
     }
-    rt_denoise_options options = {.threads = 0, .error = error};
+    rt_denoise_options options = {.threads = 0, .error = error,
+                                  .energy_radius = RT_DENOISE_STANDIN_RADIUS};
     bool ok = rt_renderer_denoise(renderer, &options, out, err) == RT_OK;
     double denoised = ok ? rt_denoised_relmse(out, error, width, height) : -1.0;
     if (ok && e->wanted)
@@ -108,7 +109,8 @@ bool estimate_update(render_estimate *e, const rt_renderer *renderer, rt_error *
         if (!estimate_denoise(e, renderer, out, err))
             return false;
     } else {
-        if (rt_renderer_denoise(renderer, &(rt_denoise_options){0}, out, err) != RT_OK)
+        rt_denoise_options standin = {.energy_radius = RT_DENOISE_STANDIN_RADIUS};
+        if (rt_renderer_denoise(renderer, &standin, out, err) != RT_OK)
             return false;
         e->raw = rt_renderer_estimate_relmse(renderer, out);
     }

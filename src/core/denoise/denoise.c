@@ -37,9 +37,9 @@
  *     against the uncut halves, the shared bias counted whole, per channel
  *     as the relMSE is measured), each bounded by the raw image's
  *     (candidate_error), is options->error.
- *  6. a low-frequency energy correction gives what the filter moved
- *     back within 16 pixels and keeps the image's sum exactly
- *     (phase_energy_*).
+ *  6. an energy correction gives what the filter moved or cut back to
+ *     the image in proportion to the output, so that the image keeps its
+ *     sum exactly (phase_energy_*).
  * Every step writes per-pixel (or per-centre) results that depend on
  * their inputs only, so the output is identical for any thread count. */
 #include <math.h>
@@ -85,7 +85,6 @@ static const float BANDWIDTHS[] = {0.5f, 1.0f, 2.0f};
 #define ERROR_TERMS (4 * CANDIDATES + 1)
 #define REPORT_TERM CANDIDATES
 #define CUT_TERM (4 * CANDIDATES)
-#define ENERGY_RADIUS 16
 #define OUTLIER_RADIUS 2
 /* 6 σ. Without the cut → 4 σ: smallpt 128×96 at 16 spp 5.7× → 8.3× less relMSE than raw
  * (3 σ: 8.5×, 6 σ: 7.6×). With the second pass, on smallpt 256×192 the cut costs at high
@@ -102,9 +101,12 @@ typedef struct denoise_job {
     float *lum;         /* per pixel: the raw halves' luminances and (a−b)²/2 of it */
     float *half[2];     /* per pixel RGB: the halves without their outliers */
     float *base;        /* per pixel RGB: their mean, the colour the filter sees */
-    float *energy;      /* per pixel: max(output, 0) and colour − output, RGB each */
-    float *shares;      /* per pixel: the residual per unit of box output, and per pixel */
-    float *energy_rows; /* per pixel: energy or shares summed along the row */
+    double *energy_rows;    /* per row: Σmax(output, 0) and Σ(colour − output), RGB each */
+    double energy_total[6]; /* the same over the image */
+    int energy_radius;      /* options->energy_radius: > 0 returns the residual within a box */
+    float *box_energy;      /* then, per pixel: max(output, 0) and colour − output, RGB each */
+    float *box_shares;      /* per pixel: the residual per unit of box output, and per pixel */
+    float *box_rows;        /* per pixel: box_energy or box_shares summed along the row */
     float *difference; /* per pixel: (a−b)² per channel, then of the luminance */
     float *var_half;   /* per pixel RGB: smoothed variance of one half */
     float *var_lum;    /* per pixel: smoothed variance of the mean's luminance */
@@ -200,7 +202,7 @@ static float median(float *v, int n)
  * as an own-pixel value) or, through its (a−b)² in the smoothed variance,
  * make its neighbours' NL-means distances small and spread it into a
  * blotch. Its excess is not lost: it is part of the residual colour −
- * output that the energy phase returns within 16 pixels. A rare event's
+ * output that the energy phase returns to the image. A rare event's
  * excess in a pixel falls as 1/N and σ as 1/√N, so fewer pixels are cut
  * as samples grow: the result stays consistent. A noise-free pixel (a = b)
  * is never cut. The kept halves give the variance (difference) and the
@@ -676,20 +678,96 @@ static void phase_output(void *arg, int y)
 
 /* ------------------------------------------------------------ 6: energy */
 
-/* The clipped box of ENERGY_RADIUS around v on an axis of n pixels. */
-static void energy_span(int v, int n, int *lo, int *hi)
+/* The residual r = colour − output of every pixel (what the filter moved
+ * or dropped: the cut fireflies' excess, a filter whose columns do not sum
+ * to one) goes back to the whole image in proportion to the output: pixel
+ * p gets max(out_p, 0)·Σr/Σmax(out, 0) (uniformly, Σr/pixels, where the
+ * image has no positive output). So the image keeps the colour's sum
+ * exactly, and the cut's excess, which belongs to the surfaces whose rare
+ * paths made it, is not concentrated next to where the cut happened.
+ * Returning it within a box of radius 16 instead (as before 2026-12-18)
+ * put a highlight's cut fireflies on the background around a sphere:
+ * materials 660×560 at 16 spp, one render, denoised relMSE 0.051 (box 16),
+ * 0.034 (32), 0.028 (64), 0.021 (the whole image; 0.017 with nothing
+ * returned, but 10 % of the image's energy lost); cornell 256² at 4 / 16
+ * spp 6.73e-3 / 2.92e-3 (box 16) against 5.87e-3 / 2.61e-3, smallpt
+ * 256×192 1.19e-2 / 3.37e-3 against 1.16e-2 / 3.28e-3 (two seeds each).
+ * Pass 1: per row, Σmax(out, 0) and Σr per channel, in double. */
+static void phase_energy_rows(void *arg, int y)
 {
-    *lo = v - ENERGY_RADIUS < 0 ? 0 : v - ENERGY_RADIUS;
-    *hi = v + ENERGY_RADIUS >= n ? n - 1 : v + ENERGY_RADIUS;
+    denoise_job *j = arg;
+    if (j->energy_radius > 0)
+        return;
+    double sum[6] = {0};
+    for (int x = 0; x < j->w; x++) {
+        size_t p = pixel_index(j, x, y);
+        for (int c = 0; c < 3; c++) {
+            float o = j->out[3 * p + (size_t)c];
+            sum[c] += o > 0.0f ? o : 0.0f;
+            sum[3 + c] += (double)j->in->color[3 * p + (size_t)c] - o;
+        }
+    }
+    memcpy(&j->energy_rows[6 * (size_t)y], sum, sizeof sum);
+}
+
+/* Pass 2 (one item): the image's sums, adding the rows in order, so the
+ * result does not depend on the thread count. */
+static void phase_energy_total(void *arg, int item)
+{
+    denoise_job *j = arg;
+    (void)item;
+    if (j->energy_radius > 0)
+        return;
+    for (int c = 0; c < 6; c++)
+        j->energy_total[c] = 0.0;
+    for (int y = 0; y < j->h; y++)
+        for (int c = 0; c < 6; c++)
+            j->energy_total[c] += j->energy_rows[6 * (size_t)y + (size_t)c];
+}
+
+/* Pass 3: every pixel takes its share. */
+static void phase_energy_gain(void *arg, int y)
+{
+    denoise_job *j = arg;
+    if (j->energy_radius > 0)
+        return;
+    const double *t = j->energy_total;
+    double pixels = (double)j->w * (double)j->h;
+    for (int x = 0; x < j->w; x++) {
+        float *o = &j->out[3 * pixel_index(j, x, y)];
+        for (int c = 0; c < 3; c++) {
+            double positive = o[c] > 0.0f ? o[c] : 0.0f;
+            bool lit = t[c] > 1e-12;
+            o[c] = (float)(o[c] + (lit ? positive * (t[3 + c] / t[c]) : t[3 + c] / pixels));
+        }
+    }
+}
+
+/* ------------------------------------------------------------ 6b: energy within a box */
+
+/* With options->energy_radius > 0 (the error estimate's stand-in for the
+ * true image, src/cli/progress.c) the residual goes back within the box of
+ * that radius around each pixel instead: what the whole-image return gains
+ * for the image it loses as a stand-in, which should keep a rare path's
+ * energy near the pixels that found it (cornell 128² at 4 spp, the raw
+ * estimate with the whole-image stand-in 1.35× the truth, with the box's
+ * 1.22×; materials 660×560 2.32× against 1.17×).
+ */
+
+/* The clipped box of the energy radius around v on an axis of n pixels. */
+static void box_span(const denoise_job *j, int v, int n, int *lo, int *hi)
+{
+    *lo = v - j->energy_radius < 0 ? 0 : v - j->energy_radius;
+    *hi = v + j->energy_radius >= n ? n - 1 : v + j->energy_radius;
 }
 
 /* `in` (6 floats a pixel) summed over the row neighbours of the box. */
-static void energy_box_rows(const denoise_job *j, const float *in, int y, float *out)
+static void box_rows_sum(const denoise_job *j, const float *in, int y, float *out)
 {
     for (int x = 0; x < j->w; x++) {
         double sum[6] = {0};
         int x0, x1;
-        energy_span(x, j->w, &x0, &x1);
+        box_span(j, x, j->w, &x0, &x1);
         for (int qx = x0; qx <= x1; qx++)
             for (int c = 0; c < 6; c++)
                 sum[c] += in[6 * pixel_index(j, qx, y) + (size_t)c];
@@ -699,10 +777,10 @@ static void energy_box_rows(const denoise_job *j, const float *in, int y, float 
 }
 
 /* `rows` (energy_box_rows' result) summed over the column neighbours. */
-static void energy_box_sum(const denoise_job *j, const float *rows, int x, int y, double *sum)
+static void box_sum(const denoise_job *j, const float *rows, int x, int y, double *sum)
 {
     int y0, y1;
-    energy_span(y, j->h, &y0, &y1);
+    box_span(j, y, j->h, &y0, &y1);
     for (int c = 0; c < 6; c++)
         sum[c] = 0.0;
     for (int qy = y0; qy <= y1; qy++)
@@ -711,70 +789,80 @@ static void energy_box_sum(const denoise_job *j, const float *rows, int x, int y
 }
 
 /* The residual r = colour − output of every pixel q goes back to the
- * pixels p of the (2·ENERGY_RADIUS+1)² box around q, in proportion to
+ * pixels p of the (2·radius+1)² box around q, in proportion to
  * their output: p gets r_q · max(out_p, 0) / D_q with D_q the box's sum of
  * max(out, 0) (uniformly, r_q / |box|, where D_q is 0). The shares of one
  * q sum to one, so the image keeps the colour's sum exactly, and what the
  * filter moved or dropped (a firefly's excess, a filter whose columns do
- * not sum to one) stays within 16 pixels of where it was. The boxes are
+ * not sum to one) stays within the radius of where it was. The boxes are
  * symmetric (q in box(p) ⇔ p in box(q)), so a pixel's gain is a box sum of
- * its neighbours' r_q / D_q (phase_energy_gain).
+ * its neighbours' r_q / D_q (phase_box_gain).
  * Pass 1: per pixel, max(out, 0) and the residual, for the row sums. */
-static void phase_energy_residual(void *arg, int y)
+static void phase_box_residual(void *arg, int y)
 {
     denoise_job *j = arg;
+    if (j->energy_radius <= 0)
+        return;
     for (int x = 0; x < j->w; x++) {
         size_t p = pixel_index(j, x, y);
         for (int c = 0; c < 3; c++) {
             float o = j->out[3 * p + (size_t)c];
-            j->energy[6 * p + (size_t)c] = o > 0.0f ? o : 0.0f;
-            j->energy[6 * p + 3 + (size_t)c] = j->in->color[3 * p + (size_t)c] - o;
+            j->box_energy[6 * p + (size_t)c] = o > 0.0f ? o : 0.0f;
+            j->box_energy[6 * p + 3 + (size_t)c] = j->in->color[3 * p + (size_t)c] - o;
         }
     }
 }
 
-static void phase_energy_rows(void *arg, int y)
+static void phase_box_rows(void *arg, int y)
 {
     denoise_job *j = arg;
-    energy_box_rows(j, j->energy, y, j->energy_rows);
+    if (j->energy_radius <= 0)
+        return;
+    box_rows_sum(j, j->box_energy, y, j->box_rows);
 }
 
 /* Pass 2: per pixel q, its residual's shares: r_q / D_q (per unit of
  * output) and r_q / |box| (uniform, where D_q is 0). */
-static void phase_energy_shares(void *arg, int y)
+static void phase_box_shares(void *arg, int y)
 {
     denoise_job *j = arg;
+    if (j->energy_radius <= 0)
+        return;
     int y0, y1;
-    energy_span(y, j->h, &y0, &y1);
+    box_span(j, y, j->h, &y0, &y1);
     for (int x = 0; x < j->w; x++) {
         double sum[6];
-        energy_box_sum(j, j->energy_rows, x, y, sum);
+        box_sum(j, j->box_rows, x, y, sum);
         int x0, x1;
-        energy_span(x, j->w, &x0, &x1);
+        box_span(j, x, j->w, &x0, &x1);
         double count = (double)((x1 - x0 + 1) * (y1 - y0 + 1));
         size_t p = pixel_index(j, x, y);
         for (int c = 0; c < 3; c++) {
-            double r = j->energy[6 * p + 3 + (size_t)c];
+            double r = j->box_energy[6 * p + 3 + (size_t)c];
             bool lit = sum[c] > 1e-12;
-            j->shares[6 * p + (size_t)c] = lit ? (float)(r / sum[c]) : 0.0f;
-            j->shares[6 * p + 3 + (size_t)c] = lit ? 0.0f : (float)(r / count);
+            j->box_shares[6 * p + (size_t)c] = lit ? (float)(r / sum[c]) : 0.0f;
+            j->box_shares[6 * p + 3 + (size_t)c] = lit ? 0.0f : (float)(r / count);
         }
     }
 }
 
-static void phase_energy_share_rows(void *arg, int y)
+static void phase_box_share_rows(void *arg, int y)
 {
     denoise_job *j = arg;
-    energy_box_rows(j, j->shares, y, j->energy_rows);
+    if (j->energy_radius <= 0)
+        return;
+    box_rows_sum(j, j->box_shares, y, j->box_rows);
 }
 
 /* Pass 3: every pixel gathers its shares of the residuals around it. */
-static void phase_energy_gain(void *arg, int y)
+static void phase_box_gain(void *arg, int y)
 {
     denoise_job *j = arg;
+    if (j->energy_radius <= 0)
+        return;
     for (int x = 0; x < j->w; x++) {
         double sum[6];
-        energy_box_sum(j, j->energy_rows, x, y, sum);
+        box_sum(j, j->box_rows, x, y, sum);
         float *o = &j->out[3 * pixel_index(j, x, y)];
         for (int c = 0; c < 3; c++) {
             double positive = o[c] > 0.0f ? o[c] : 0.0f;
@@ -852,9 +940,10 @@ static void job_free(denoise_job *j)
     free(j->half[0]);
     free(j->half[1]);
     free(j->base);
-    free(j->energy);
-    free(j->shares);
     free(j->energy_rows);
+    free(j->box_energy);
+    free(j->box_shares);
+    free(j->box_rows);
     free(j->difference);
     free(j->var_half);
     free(j->var_lum);
@@ -893,9 +982,7 @@ static bool job_alloc(denoise_job *j)
     j->half[0] = float_array(3 * n);
     j->half[1] = float_array(3 * n);
     j->base = float_array(3 * n);
-    j->energy = float_array(6 * n);
-    j->shares = float_array(6 * n);
-    j->energy_rows = float_array(6 * n);
+    j->energy_rows = malloc(6 * (size_t)j->h * sizeof(double));
     j->difference = float_array(4 * n);
     j->var_half = float_array(3 * n);
     j->var_lum = float_array(n);
@@ -914,7 +1001,14 @@ static bool job_alloc(denoise_job *j)
     j->error_rows = float_array(n * ERROR_TERMS);
     j->error = float_array(n * ERROR_TERMS);
     j->choice = malloc(n);
-    return j->raw_half[0] && j->raw_half[1] && j->lum && j->base && j->half[0] && j->half[1] && j->energy && j->shares && j->energy_rows && j->difference && j->var_half && j->var_lum && j->features && j->distance[0] &&
+    if (j->energy_radius > 0) {
+        j->box_energy = float_array(6 * n);
+        j->box_shares = float_array(6 * n);
+        j->box_rows = float_array(6 * n);
+        if (!j->box_energy || !j->box_shares || !j->box_rows)
+            return false;
+    }
+    return j->raw_half[0] && j->raw_half[1] && j->lum && j->base && j->half[0] && j->half[1] && j->energy_rows && j->difference && j->var_half && j->var_lum && j->features && j->distance[0] &&
            j->distance[1] && j->beta && j->filtered && j->guide[0] && j->guide[1] && j->guide_var && j->distance2[0] && j->distance2[1] && j->beta2 && j->error_raw && j->error_rows && j->error && j->choice;
 }
 
@@ -924,10 +1018,13 @@ rt_status rt_denoise(const rt_denoise_input *input, const rt_denoise_options *op
     rt_status status = check_input(input, out, err);
     if (status != RT_OK)
         return status;
-    const rt_denoise_options none = {0, NULL, NULL, NULL};
+    const rt_denoise_options none = {0, NULL, NULL, NULL, 0};
     const rt_denoise_options *o = options ? options : &none;
+    if (o->energy_radius < 0 || o->energy_radius > RT_MAX_IMAGE_SIDE)
+        return rt_error_format(err, "rt_denoise: energy radius %d is out of range (0..%d)",
+                               o->energy_radius, RT_MAX_IMAGE_SIDE);
     denoise_job j = {.in = input, .w = input->width, .h = input->height, .out = out,
-                     .out_error = o->error};
+                     .out_error = o->error, .energy_radius = o->energy_radius};
     if (!job_alloc(&j)) {
         job_free(&j);
         rt_error_format(err, "rt_denoise: out of memory for a %d×%d image", j.w, j.h);
@@ -941,9 +1038,9 @@ rt_status rt_denoise(const rt_denoise_input *input, const rt_denoise_options *op
                   {phase_guide, 1},        {phase_guide_variance, j.h}, {phase_distance, j.ncy},
                   {phase_fit, j.ncy},      {phase_gather, j.h},  {phase_error, j.h},
                   {phase_error_rows, j.h}, {phase_select, j.h},     {phase_output, j.h},
-                  {phase_energy_residual, j.h}, {phase_energy_rows, j.h},
-                  {phase_energy_shares, j.h}, {phase_energy_share_rows, j.h},
-                  {phase_energy_gain, j.h}};
+                  {phase_energy_rows, j.h}, {phase_energy_total, 1},
+                  {phase_energy_gain, j.h}, {phase_box_residual, j.h}, {phase_box_rows, j.h},
+                  {phase_box_shares, j.h}, {phase_box_share_rows, j.h}, {phase_box_gain, j.h}};
     status = RT_OK;
     for (size_t i = 0; i < sizeof phases / sizeof phases[0]; i++)
         if (!denoise_parallel(o->threads, phases[i].items, phases[i].fn, &j, o->cancelled,
