@@ -86,7 +86,7 @@ int main(int argc, char **argv)
         int threads = atoi(t);
         double *times = malloc(sizeof(double) * 2 * (size_t)reps), *cpu = times + reps;
         for (int r = 0; r < reps; r++) {
-            rt_denoise_options o = {threads, NULL, NULL, NULL, 0};
+            rt_denoise_options o = {threads, NULL, NULL, NULL, NULL};
             rt_error err;
             double t0 = now_seconds(), c0 = clock_seconds(CLOCK_PROCESS_CPUTIME_ID);
             if (rt_denoise(&in, &o, out, &err) != RT_OK) {

@@ -169,7 +169,7 @@ static bool pair_denoise(pair *pr, int threads)
         return true;
     double t0 = cpu_seconds();
     for (int k = 0; k < 2; k++) {
-        rt_denoise_options o = {threads, NULL, NULL, NULL, 0};
+        rt_denoise_options o = {threads, NULL, NULL, NULL, NULL};
         rt_error err;
         if (rt_renderer_denoise(pr->r[k], &o, pr->denoised[k], &err) != RT_OK) {
             fprintf(stderr, "bench_error: %s\n", err.message);

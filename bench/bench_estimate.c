@@ -308,11 +308,15 @@ static bool measure_denoised(rt_renderer *r, const image *ref, const image *var,
 static bool denoise_standin(const rt_renderer *r, float *standin)
 {
     rt_error err;
-    rt_denoise_options o = {.energy_radius = RT_DENOISE_STANDIN_RADIUS};
-    if (rt_renderer_denoise(r, &o, standin, &err) == RT_OK)
-        return true;
-    fprintf(stderr, "bench_estimate: %s\n", err.message);
-    return false;
+    int width, height;
+    rt_renderer_size(r, &width, &height);
+    float *scratch = malloc(3 * (size_t)width * (size_t)height * sizeof *scratch);
+    rt_denoise_options o = {.standin = standin};
+    bool ok = scratch && rt_renderer_denoise(r, &o, scratch, &err) == RT_OK;
+    if (!ok)
+        fprintf(stderr, "bench_estimate: %s\n", scratch ? err.message : "out of memory");
+    free(scratch);
+    return ok;
 }
 
 /* Measures one render with halves as it is now, the core's estimate with

@@ -93,7 +93,7 @@ static rt_denoise_input input_of(const synthetic *s)
 static float *denoise(const synthetic *s, int threads, float *error)
 {
     rt_denoise_input in = input_of(s);
-    rt_denoise_options o = {threads, NULL, NULL, error, 0};
+    rt_denoise_options o = {threads, NULL, NULL, error, NULL};
     float *out = malloc(3 * (size_t)s->width * (size_t)s->height * sizeof(float));
     cr_assert(out);
     rt_error err;
@@ -162,9 +162,9 @@ Test(denoise, albedo_edge_does_not_bleed)
 /* A constant image (features constant too) with one firefly in one half:
  * the cut takes its excess (25 in the colour), and the energy step gives it
  * back to the whole image in proportion to the output (every pixel +25/4096
- * of a 64² image of 0.37) or, with options.energy_radius = 4, to the 9×9
- * box around it, leaving a pixel far from it exactly as it was. Either way
- * the image keeps the colour's sum. */
+ * of a 64² image of 0.37), and in options.standin to the 33×33 box around
+ * it (RT_DENOISE_STANDIN_RADIUS 16), leaving a pixel far from it exactly as
+ * it was. Either way the image keeps the colour's sum. */
 Test(denoise, energy_returns_to_the_image_or_within_the_radius)
 {
     enum { W = 64, N = W * W };
@@ -182,24 +182,24 @@ Test(denoise, energy_returns_to_the_image_or_within_the_radius)
     float *out[2] = {malloc(3 * N * sizeof(float)), malloc(3 * N * sizeof(float))};
     cr_assert(out[0] && out[1]);
     rt_error err;
-    rt_denoise_options options[2] = {{.threads = 2}, {.threads = 2, .energy_radius = 4}};
+    rt_denoise_options options = {.threads = 2, .standin = out[1]};
+    cr_assert_eq(rt_denoise(&in, &options, out[0], &err), RT_OK, "%s", err.message);
     for (int k = 0; k < 2; k++) {
-        cr_assert_eq(rt_denoise(&in, &options[k], out[k], &err), RT_OK, "%s", err.message);
         double sum = 0.0, colour = 0.0;
         for (size_t i = 0; i < 3 * N; i++) {
             sum += out[k][i];
             colour += s.color[i];
         }
-        cr_assert(fabs(sum / colour - 1.0) < 1e-5, "radius %d: sum %.6f, colour %.6f",
-                  options[k].energy_radius, sum, colour);
+        cr_assert(fabs(sum / colour - 1.0) < 1e-5, "%s: sum %.6f, colour %.6f",
+                  k ? "stand-in" : "image", sum, colour);
     }
     size_t far = 3 * (2 * W + 2);
-    double share = 25.0 / N;
+    double share = 25.0 / N, box = 33.0 * 33.0;
     cr_assert(fabsf(out[0][far] - (float)(0.37 + share)) < 1e-5f, "whole image: %.7f, expected %.7f",
               out[0][far], 0.37 + share);
-    cr_assert_eq(out[1][far], 0.37f, "radius 4: a pixel far from the firefly %.7f", out[1][far]);
-    size_t near = 3 * (34 * W + 35); /* within the 9×9 box: 25/81 more */
-    cr_assert(fabsf(out[1][near] - (float)(0.37 + 25.0 / 81.0)) < 1e-3f, "radius 4: %.5f",
+    cr_assert_eq(out[1][far], 0.37f, "stand-in: a pixel far from the firefly %.7f", out[1][far]);
+    size_t near = 3 * (40 * W + 44); /* within the 33×33 box: 25/1089 more */
+    cr_assert(fabsf(out[1][near] - (float)(0.37 + 25.0 / box)) < 1e-4f, "stand-in: %.5f",
               out[1][near]);
     free(out[0]);
     free(out[1]);
@@ -241,11 +241,11 @@ Test(denoise, cancel_returns_cancelled)
     rt_denoise_input in = input_of(&s);
     float *out = malloc(3 * 64 * 64 * sizeof(float));
     int calls = 0;
-    rt_denoise_options o = {1, cancel_after, &calls, NULL, 0};
+    rt_denoise_options o = {1, cancel_after, &calls, NULL, NULL};
     rt_error err;
     cr_assert_eq(rt_denoise(&in, &o, out, &err), RT_ERR_CANCELLED);
     cr_assert(calls > 20 && calls < 64 * 8, "stopped after %d questions", calls);
-    rt_denoise_options now = {2, cancel_now, NULL, NULL, 0};
+    rt_denoise_options now = {2, cancel_now, NULL, NULL, NULL};
     cr_assert_eq(rt_denoise(&in, &now, out, &err), RT_ERR_CANCELLED);
     free(out);
     synthetic_free(&s);
@@ -271,11 +271,9 @@ Test(denoise, bad_input_is_invalid)
     cr_assert_eq(rt_denoise(NULL, NULL, out, &err), RT_ERR_INVALID);
     in = input_of(&s);
     s.half[1][3 * (16 * 5 + 7) + 1] = 0.5f;
-    rt_denoise_options radius = {.energy_radius = -1};
-    cr_assert_eq(rt_denoise(&in, &radius, out, &err), RT_ERR_INVALID);
-    cr_assert(strstr(err.message, "energy radius -1"), "%s", err.message);
-    radius.energy_radius = RT_MAX_IMAGE_SIDE + 1;
-    cr_assert_eq(rt_denoise(&in, &radius, out, &err), RT_ERR_INVALID);
+    rt_denoise_options overlapping = {.standin = out + 3};
+    cr_assert_eq(rt_denoise(&in, &overlapping, out, &err), RT_ERR_INVALID);
+    cr_assert(strstr(err.message, "stand-in overlaps"), "%s", err.message);
     free(out);
     synthetic_free(&s);
 }
@@ -323,7 +321,7 @@ static void expect_mean_kept(const char *path, int width, int height, int spp)
     float *raw = malloc(3 * n * sizeof(float)), *den = malloc(3 * n * sizeof(float));
     cr_assert(raw && den);
     rt_renderer_copy_radiance(r, raw);
-    rt_denoise_options o = {2, NULL, NULL, NULL, 0};
+    rt_denoise_options o = {2, NULL, NULL, NULL, NULL};
     cr_assert_eq(rt_renderer_denoise(r, &o, den, &err), RT_OK, "%s", err.message);
     double sum_raw = 0.0, sum_den = 0.0;
     for (size_t p = 0; p < n; p++)

@@ -209,9 +209,12 @@ static double estimate_with_denoised(const rt_renderer *r)
     rt_error err;
     cr_assert_not_null(denoised);
     /* As `rt render` makes its stand-in (src/cli/progress.c). */
-    rt_denoise_options standin = {.energy_radius = RT_DENOISE_STANDIN_RADIUS};
-    cr_assert_eq(rt_renderer_denoise(r, &standin, denoised, &err), RT_OK, "%s", err.message);
+    float *image = malloc(3 * (size_t)width * height * sizeof *image);
+    cr_assert_not_null(image);
+    rt_denoise_options standin = {.standin = denoised};
+    cr_assert_eq(rt_renderer_denoise(r, &standin, image, &err), RT_OK, "%s", err.message);
     double estimate = rt_renderer_estimate_relmse(r, denoised);
+    free(image);
     free(denoised);
     return estimate;
 }

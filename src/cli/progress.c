@@ -57,21 +57,28 @@ bool estimate_denoise(render_estimate *e, const rt_renderer *renderer, float *ou
     int width, height;
     rt_renderer_size(renderer, &width, &height);
     size_t n = (size_t)width * (size_t)height;
-    float *error = malloc(3 * n * sizeof *error);
-    if (!error) {
+    float *standin = standin_buffer(e, renderer, err);
+    if (!standin)
+        return false;
+    float *error = malloc(3 * n * sizeof *error), *scratch = out ? NULL : malloc(3 * n * sizeof *scratch);
+    if (!error || (!out && !scratch)) {
         snprintf(err->message, sizeof err->message, "out of memory for the denoiser's error");
+        free(error);
         return false;
     }
-    rt_denoise_options options = {.threads = 0, .error = error,
-                                  .energy_radius = RT_DENOISE_STANDIN_RADIUS};
-    bool ok = rt_renderer_denoise(renderer, &options, out, err) == RT_OK;
-    double denoised = ok ? rt_denoised_relmse(out, error, width, height) : -1.0;
+    /* The image gets what the filter moved back over the whole image; the
+     * estimates divide by the stand-in, which keeps it near where it was
+     * (rt_denoise_options.standin; README "Error estimate"). */
+    rt_denoise_options options = {.threads = 0, .error = error, .standin = standin};
+    bool ok = rt_renderer_denoise(renderer, &options, out ? out : scratch, err) == RT_OK;
+    double denoised = ok ? rt_denoised_relmse(standin, error, width, height) : -1.0;
     if (ok && e->wanted)
-        e->raw = rt_renderer_estimate_relmse(renderer, out);
+        e->raw = rt_renderer_estimate_relmse(renderer, standin);
     /* −1 only if the denoiser failed; the raw image's estimate stands in
      * then, so that --target-relmse never stops on a negative number. */
     e->denoised = !ok ? -1.0 : denoised >= 0.0 ? denoised : e->raw;
     free(error);
+    free(scratch);
     return ok;
 }
 
@@ -101,18 +108,23 @@ bool estimate_update(render_estimate *e, const rt_renderer *renderer, rt_error *
     if (!target_denoised &&
         (!e->denoised_standin || spp < STANDIN_MIN_SPP || spp < 2 * e->standin_spp))
         return true;
-    /* The denoised image is the raw estimate's stand-in from now on. */
-    float *out = standin_buffer(e, renderer, err);
-    if (!out)
-        return false;
+    /* The denoised stand-in is the raw estimate's from now on. */
     if (target_denoised) {
-        if (!estimate_denoise(e, renderer, out, err))
+        if (!estimate_denoise(e, renderer, NULL, err))
             return false;
     } else {
-        rt_denoise_options standin = {.energy_radius = RT_DENOISE_STANDIN_RADIUS};
-        if (rt_renderer_denoise(renderer, &standin, out, err) != RT_OK)
+        float *standin = standin_buffer(e, renderer, err);
+        int width, height;
+        rt_renderer_size(renderer, &width, &height);
+        float *scratch = standin ? malloc(3 * (size_t)width * (size_t)height * sizeof *scratch) : NULL;
+        if (standin && !scratch)
+            snprintf(err->message, sizeof err->message, "out of memory for the error estimate");
+        bool ok = scratch && rt_renderer_denoise(renderer, &(rt_denoise_options){.standin = standin},
+                                                 scratch, err) == RT_OK;
+        free(scratch);
+        if (!ok)
             return false;
-        e->raw = rt_renderer_estimate_relmse(renderer, out);
+        e->raw = rt_renderer_estimate_relmse(renderer, standin);
     }
     e->standin_spp = spp;
     return true;

@@ -50,9 +50,10 @@ bool estimate_reached(const render_estimate *e);
  * reached, −1 unknown. */
 double estimate_eta(const render_estimate *e, double elapsed);
 
-/* The renderer's image denoised into out (width×height×3), its error
- * estimate kept in e->denoised and the raw estimate made again with out as
- * its stand-in; false (err says why) if the denoiser failed. */
+/* The renderer's image denoised into out (width×height×3; NULL: only the
+ * estimates), its stand-in (rt_denoise_options.standin) into e->standin,
+ * its error estimate kept in e->denoised and the raw estimate made again
+ * with the stand-in; false (err says why) if the denoiser failed. */
 bool estimate_denoise(render_estimate *e, const rt_renderer *renderer, float *out, rt_error *err);
 
 /* --stats' line: the final estimated relMSE, raw and denoised. */

@@ -732,15 +732,15 @@ typedef struct rt_denoise_options {
                                         most about the raw image's; noisy, so a value may be
                                         negative: average it over a region or the image
                                         (rt_denoised_relmse) */
-    int energy_radius;               /* 0: what the filter moved or cut goes back to the
-                                        whole image in proportion to the output (the better
-                                        image); > 0: within the box of this radius around
-                                        each pixel (RT_DENOISE_STANDIN_RADIUS: the error
-                                        estimate's stand-in, rt_renderer_estimate_relmse) */
+    float *standin;                  /* may be NULL: also the image with what the filter
+                                        moved or cut returned within RT_DENOISE_STANDIN_RADIUS
+                                        pixels (out gets it back over the whole image, the
+                                        better image): the stand-in for the true image that
+                                        rt_renderer_estimate_relmse is given by `rt render`
+                                        (width×height×3; may not overlap out) */
 } rt_denoise_options;
 
-/* The energy radius of the denoised stand-in that rt_renderer_estimate_relmse
- * is given by `rt render` and the benchmarks (README "Error estimate"). */
+/* The box radius of options->standin (README "Error estimate"). */
 #define RT_DENOISE_STANDIN_RADIUS 16
 
 /* Feature-guided regression (NFOR, Bitterli et al. 2016) of the input into

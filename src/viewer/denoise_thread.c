@@ -93,7 +93,7 @@ static bool run_job(denoise_thread *t, const denoise_job *job)
         return false;
     rt_denoise_input input = {job->width,  job->height, job->color, {job->half[0], job->half[1]},
                               job->albedo, job->normal, job->depth};
-    rt_denoise_options options = {t->threads, stale_or_quitting, &cancel, NULL, 0};
+    rt_denoise_options options = {t->threads, stale_or_quitting, &cancel, NULL, NULL};
     rt_error err;
     rt_status status = t->fn(&input, &options, t->out, &err);
     if (status == RT_OK)

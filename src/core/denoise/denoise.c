@@ -103,8 +103,8 @@ typedef struct denoise_job {
     float *base;        /* per pixel RGB: their mean, the colour the filter sees */
     double *energy_rows;    /* per row: Σmax(output, 0) and Σ(colour − output), RGB each */
     double energy_total[6]; /* the same over the image */
-    int energy_radius;      /* options->energy_radius: > 0 returns the residual within a box */
-    float *box_energy;      /* then, per pixel: max(output, 0) and colour − output, RGB each */
+    float *standin;         /* options->standin: the output with the energy returned in a box */
+    float *box_energy;      /* then, per pixel: max(standin, 0) and colour − standin, RGB each */
     float *box_shares;      /* per pixel: the residual per unit of box output, and per pixel */
     float *box_rows;        /* per pixel: box_energy or box_shares summed along the row */
     float *difference; /* per pixel: (a−b)² per channel, then of the luminance */
@@ -696,8 +696,6 @@ static void phase_output(void *arg, int y)
 static void phase_energy_rows(void *arg, int y)
 {
     denoise_job *j = arg;
-    if (j->energy_radius > 0)
-        return;
     double sum[6] = {0};
     for (int x = 0; x < j->w; x++) {
         size_t p = pixel_index(j, x, y);
@@ -716,8 +714,6 @@ static void phase_energy_total(void *arg, int item)
 {
     denoise_job *j = arg;
     (void)item;
-    if (j->energy_radius > 0)
-        return;
     for (int c = 0; c < 6; c++)
         j->energy_total[c] = 0.0;
     for (int y = 0; y < j->h; y++)
@@ -729,8 +725,6 @@ static void phase_energy_total(void *arg, int item)
 static void phase_energy_gain(void *arg, int y)
 {
     denoise_job *j = arg;
-    if (j->energy_radius > 0)
-        return;
     const double *t = j->energy_total;
     double pixels = (double)j->w * (double)j->h;
     for (int x = 0; x < j->w; x++) {
@@ -745,20 +739,21 @@ static void phase_energy_gain(void *arg, int y)
 
 /* ------------------------------------------------------------ 6b: energy within a box */
 
-/* With options->energy_radius > 0 (the error estimate's stand-in for the
- * true image, src/cli/progress.c) the residual goes back within the box of
- * that radius around each pixel instead: what the whole-image return gains
- * for the image it loses as a stand-in, which should keep a rare path's
- * energy near the pixels that found it (cornell 128² at 4 spp, the raw
- * estimate with the whole-image stand-in 1.35× the truth, with the box's
- * 1.22×; materials 660×560 2.32× against 1.17×).
- */
+/* With options->standin (the error estimate's stand-in for the true image,
+ * src/cli/progress.c) the output before step 6 is also written there with
+ * its residual returned within the box of RT_DENOISE_STANDIN_RADIUS around
+ * each pixel: what the whole-image return gains for the image it loses as
+ * a stand-in, which should keep a rare path's energy near the pixels that
+ * found it (cornell 128² at 4 spp, the raw estimate with the whole-image
+ * stand-in 1.35× the truth, with the box's 1.22×; materials 660×560 2.32×
+ * against 1.17×). */
 
 /* The clipped box of the energy radius around v on an axis of n pixels. */
 static void box_span(const denoise_job *j, int v, int n, int *lo, int *hi)
 {
-    *lo = v - j->energy_radius < 0 ? 0 : v - j->energy_radius;
-    *hi = v + j->energy_radius >= n ? n - 1 : v + j->energy_radius;
+    (void)j;
+    *lo = v - RT_DENOISE_STANDIN_RADIUS < 0 ? 0 : v - RT_DENOISE_STANDIN_RADIUS;
+    *hi = v + RT_DENOISE_STANDIN_RADIUS >= n ? n - 1 : v + RT_DENOISE_STANDIN_RADIUS;
 }
 
 /* `in` (6 floats a pixel) summed over the row neighbours of the box. */
@@ -801,12 +796,14 @@ static void box_sum(const denoise_job *j, const float *rows, int x, int y, doubl
 static void phase_box_residual(void *arg, int y)
 {
     denoise_job *j = arg;
-    if (j->energy_radius <= 0)
+    if (!j->standin)
         return;
+    memcpy(&j->standin[3 * pixel_index(j, 0, y)], &j->out[3 * pixel_index(j, 0, y)],
+           3 * (size_t)j->w * sizeof(float));
     for (int x = 0; x < j->w; x++) {
         size_t p = pixel_index(j, x, y);
         for (int c = 0; c < 3; c++) {
-            float o = j->out[3 * p + (size_t)c];
+            float o = j->standin[3 * p + (size_t)c];
             j->box_energy[6 * p + (size_t)c] = o > 0.0f ? o : 0.0f;
             j->box_energy[6 * p + 3 + (size_t)c] = j->in->color[3 * p + (size_t)c] - o;
         }
@@ -816,7 +813,7 @@ static void phase_box_residual(void *arg, int y)
 static void phase_box_rows(void *arg, int y)
 {
     denoise_job *j = arg;
-    if (j->energy_radius <= 0)
+    if (!j->standin)
         return;
     box_rows_sum(j, j->box_energy, y, j->box_rows);
 }
@@ -826,7 +823,7 @@ static void phase_box_rows(void *arg, int y)
 static void phase_box_shares(void *arg, int y)
 {
     denoise_job *j = arg;
-    if (j->energy_radius <= 0)
+    if (!j->standin)
         return;
     int y0, y1;
     box_span(j, y, j->h, &y0, &y1);
@@ -849,7 +846,7 @@ static void phase_box_shares(void *arg, int y)
 static void phase_box_share_rows(void *arg, int y)
 {
     denoise_job *j = arg;
-    if (j->energy_radius <= 0)
+    if (!j->standin)
         return;
     box_rows_sum(j, j->box_shares, y, j->box_rows);
 }
@@ -858,12 +855,12 @@ static void phase_box_share_rows(void *arg, int y)
 static void phase_box_gain(void *arg, int y)
 {
     denoise_job *j = arg;
-    if (j->energy_radius <= 0)
+    if (!j->standin)
         return;
     for (int x = 0; x < j->w; x++) {
         double sum[6];
         box_sum(j, j->box_rows, x, y, sum);
-        float *o = &j->out[3 * pixel_index(j, x, y)];
+        float *o = &j->standin[3 * pixel_index(j, x, y)];
         for (int c = 0; c < 3; c++) {
             double positive = o[c] > 0.0f ? o[c] : 0.0f;
             o[c] = (float)(o[c] + positive * sum[c] + sum[3 + c]);
@@ -1001,7 +998,7 @@ static bool job_alloc(denoise_job *j)
     j->error_rows = float_array(n * ERROR_TERMS);
     j->error = float_array(n * ERROR_TERMS);
     j->choice = malloc(n);
-    if (j->energy_radius > 0) {
+    if (j->standin) {
         j->box_energy = float_array(6 * n);
         j->box_shares = float_array(6 * n);
         j->box_rows = float_array(6 * n);
@@ -1018,13 +1015,13 @@ rt_status rt_denoise(const rt_denoise_input *input, const rt_denoise_options *op
     rt_status status = check_input(input, out, err);
     if (status != RT_OK)
         return status;
-    const rt_denoise_options none = {0, NULL, NULL, NULL, 0};
+    const rt_denoise_options none = {0, NULL, NULL, NULL, NULL};
     const rt_denoise_options *o = options ? options : &none;
-    if (o->energy_radius < 0 || o->energy_radius > RT_MAX_IMAGE_SIDE)
-        return rt_error_format(err, "rt_denoise: energy radius %d is out of range (0..%d)",
-                               o->energy_radius, RT_MAX_IMAGE_SIDE);
+    if (o->standin && o->standin < out + 3 * (size_t)input->width * (size_t)input->height &&
+        out < o->standin + 3 * (size_t)input->width * (size_t)input->height)
+        return rt_error_format(err, "rt_denoise: the stand-in overlaps the output");
     denoise_job j = {.in = input, .w = input->width, .h = input->height, .out = out,
-                     .out_error = o->error, .energy_radius = o->energy_radius};
+                     .out_error = o->error, .standin = o->standin};
     if (!job_alloc(&j)) {
         job_free(&j);
         rt_error_format(err, "rt_denoise: out of memory for a %d×%d image", j.w, j.h);
@@ -1038,9 +1035,9 @@ rt_status rt_denoise(const rt_denoise_input *input, const rt_denoise_options *op
                   {phase_guide, 1},        {phase_guide_variance, j.h}, {phase_distance, j.ncy},
                   {phase_fit, j.ncy},      {phase_gather, j.h},  {phase_error, j.h},
                   {phase_error_rows, j.h}, {phase_select, j.h},     {phase_output, j.h},
-                  {phase_energy_rows, j.h}, {phase_energy_total, 1},
-                  {phase_energy_gain, j.h}, {phase_box_residual, j.h}, {phase_box_rows, j.h},
-                  {phase_box_shares, j.h}, {phase_box_share_rows, j.h}, {phase_box_gain, j.h}};
+                  {phase_box_residual, j.h}, {phase_box_rows, j.h}, {phase_box_shares, j.h},
+                  {phase_box_share_rows, j.h}, {phase_box_gain, j.h},
+                  {phase_energy_rows, j.h}, {phase_energy_total, 1}, {phase_energy_gain, j.h}};
     status = RT_OK;
     for (size_t i = 0; i < sizeof phases / sizeof phases[0]; i++)
         if (!denoise_parallel(o->threads, phases[i].items, phases[i].fn, &j, o->cancelled,
