@@ -195,8 +195,8 @@ Test(denoise, energy_returns_to_the_image_or_within_the_radius)
     }
     size_t far = 3 * (2 * W + 2);
     double share = 25.0 / N, box = 33.0 * 33.0;
-    cr_assert(fabsf(out[0][far] - (float)(0.37 + share)) < 1e-5f, "whole image: %.7f, expected %.7f",
-              out[0][far], 0.37 + share);
+    cr_assert(fabsf(out[0][far] - (float)(0.37 + share)) < 1e-5f,
+              "whole image: %.7f, expected %.7f", out[0][far], 0.37 + share);
     cr_assert_eq(out[1][far], 0.37f, "stand-in: a pixel far from the firefly %.7f", out[1][far]);
     size_t near = 3 * (40 * W + 44); /* within the 33×33 box: 25/1089 more */
     cr_assert(fabsf(out[1][near] - (float)(0.37 + 25.0 / box)) < 1e-4f, "stand-in: %.5f",
@@ -214,7 +214,8 @@ Test(denoise, same_result_for_any_thread_count)
     float *one = denoise(&s, 1, e1), *two = denoise(&s, 2, NULL), *three = denoise(&s, 3, e3);
     cr_assert(memcmp(one, two, 3 * n * sizeof(float)) == 0, "1 and 2 threads differ");
     cr_assert(memcmp(one, three, 3 * n * sizeof(float)) == 0, "1 and 3 threads differ");
-    cr_assert(memcmp(e1, e3, 3 * n * sizeof(float)) == 0, "the error maps of 1 and 3 threads differ");
+    cr_assert(memcmp(e1, e3, 3 * n * sizeof(float)) == 0,
+              "the error maps of 1 and 3 threads differ");
     free(one);
     free(two);
     free(three);

@@ -60,7 +60,8 @@ bool estimate_denoise(render_estimate *e, const rt_renderer *renderer, float *ou
     float *standin = standin_buffer(e, renderer, err);
     if (!standin)
         return false;
-    float *error = malloc(3 * n * sizeof *error), *scratch = out ? NULL : malloc(3 * n * sizeof *scratch);
+    float *error = malloc(3 * n * sizeof *error);
+    float *scratch = out ? NULL : malloc(3 * n * sizeof *scratch);
     if (!error || (!out && !scratch)) {
         snprintf(err->message, sizeof err->message, "out of memory for the denoiser's error");
         free(error);
@@ -116,11 +117,12 @@ bool estimate_update(render_estimate *e, const rt_renderer *renderer, rt_error *
         float *standin = standin_buffer(e, renderer, err);
         int width, height;
         rt_renderer_size(renderer, &width, &height);
-        float *scratch = standin ? malloc(3 * (size_t)width * (size_t)height * sizeof *scratch) : NULL;
+        size_t n = (size_t)width * (size_t)height;
+        float *scratch = standin ? malloc(3 * n * sizeof *scratch) : NULL;
         if (standin && !scratch)
             snprintf(err->message, sizeof err->message, "out of memory for the error estimate");
-        bool ok = scratch && rt_renderer_denoise(renderer, &(rt_denoise_options){.standin = standin},
-                                                 scratch, err) == RT_OK;
+        rt_denoise_options options = {.standin = standin};
+        bool ok = scratch && rt_renderer_denoise(renderer, &options, scratch, err) == RT_OK;
         free(scratch);
         if (!ok)
             return false;

@@ -1005,8 +1005,11 @@ static bool job_alloc(denoise_job *j)
         if (!j->box_energy || !j->box_shares || !j->box_rows)
             return false;
     }
-    return j->raw_half[0] && j->raw_half[1] && j->lum && j->base && j->half[0] && j->half[1] && j->energy_rows && j->difference && j->var_half && j->var_lum && j->features && j->distance[0] &&
-           j->distance[1] && j->beta && j->filtered && j->guide[0] && j->guide[1] && j->guide_var && j->distance2[0] && j->distance2[1] && j->beta2 && j->error_raw && j->error_rows && j->error && j->choice;
+    return j->raw_half[0] && j->raw_half[1] && j->lum && j->base && j->half[0] && j->half[1] &&
+           j->energy_rows && j->difference && j->var_half && j->var_lum && j->features &&
+           j->distance[0] && j->distance[1] && j->beta && j->filtered && j->guide[0] &&
+           j->guide[1] && j->guide_var && j->distance2[0] && j->distance2[1] && j->beta2 &&
+           j->error_raw && j->error_rows && j->error && j->choice;
 }
 
 rt_status rt_denoise(const rt_denoise_input *input, const rt_denoise_options *options,
