@@ -185,12 +185,14 @@ if part estimate; then
     # whose NAME_small references its "Denoising" runs use too; materials is
     # firefly-bound, so its reference has twice the samples; and materials
     # at its own 660×560, where its highlights cover pixels (its reference
-    # takes about 11 CPU minutes).
+    # takes about 24 CPU minutes: at 1024 spp its own noise, under-read by
+    # its halves' estimate, made the truth up to 1.2× too high, bench/README.md
+    # "Error estimate").
     for spec in "cornell cornell_small scenes/cornell.json 128x128 4096" \
                 "smallpt smallpt_small scenes/smallpt.json 128x96 4096" \
                 "bunny bunny_small scenes/bunny.json 96x96 4096" \
                 "materials materials_small scenes/materials.json 96x72 8192" \
-                "materials_660x560 materials_660x560 scenes/materials.json 660x560 1024"; do
+                "materials_660x560 materials_660x560 scenes/materials.json 660x560 4096"; do
         read -r name ref_name scene size ref_spp <<< "$spec"
         ref_spp=${ESTIMATE_REF_SPP:-$ref_spp}
         ref=bench/refs/$ref_name

@@ -320,16 +320,28 @@ static rt_status identity(const rt_denoise_input *in, const rt_denoise_options *
     return RT_OK;
 }
 
-/* Waits (two minutes at most: a loaded host under ASan is slow; the wait ends as soon as it holds) for a denoised picture of `generation`. */
+/* Waits (two minutes at most: a loaded host under ASan is slow; the wait
+ * ends as soon as it holds) for the last denoised picture of `generation`:
+ * the newest one taken, once the status (read before that take) says
+ * refining is done and no denoise is due, being copied or running, so
+ * nothing newer can come. A take consumes the picture (*seen), so it is
+ * kept even while the status still says denoising: dropping it then and
+ * waiting for another hung the test in 2 of about 300 runs on a loaded host,
+ * when the last job published between the status and the take. */
 static denoise_result wait_denoised(render_loop *loop, uint64_t generation, float *rgba,
                                     uint64_t *seen)
 {
-    denoise_result r = {0, 0, 0.0, 0};
+    denoise_result r = {0, 0, 0.0, 0}, taken;
+    bool have = false;
     for (int i = 0; i < 120000; i++) {
         render_loop_status st;
         render_loop_status_get(loop, &st);
-        if (render_loop_take_denoised(loop, rgba, &r, seen) && r.generation == generation &&
-            st.done && !st.denoising && st.generation == generation)
+        if (render_loop_take_denoised(loop, rgba, &taken, seen)) {
+            r = taken;
+            have = true;
+        }
+        if (have && r.generation == generation && st.done && !st.denoising &&
+            st.generation == generation)
             return r;
         sleep_ms(1);
     }
