@@ -248,7 +248,16 @@ interrupt_rank_1() { # interrupt_rank_1 COUNT SIGNAL: prints mpirun's status
     done
     sleep 1
     kill "-$2" "$pid"
-    if [ "$1" = 2 ]; then sleep 0.3; kill "-$2" "$pid"; fi
+    if [ "$1" = 2 ]; then
+        # Signals do not queue: two that come before the rank's watch thread
+        # (sigwait) runs are one. So the second is sent again until the rank
+        # is gone (a third counts as a second: it aborts too).
+        for _ in $(seq 20); do
+            sleep 0.3
+            grep -q rt-mpi "/proc/$pid/cmdline" 2>/dev/null || break # gone, or a zombie
+            kill "-$2" "$pid" 2>/dev/null || break
+        done
+    fi
     wait "$job"
     local status=$?
     reap_signalled_rank
