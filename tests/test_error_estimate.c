@@ -94,12 +94,8 @@ Test(error_estimate, known_variance_is_recovered)
  * the pixel's own value² gives 0.04–1.37 of the truth here, the halves'
  * product 40–100×, the 3×3 mean including the pixel 0.95–1.18 here but
  * 0.42 on cornell at 4 spp. */
-static double firefly_ratio(double q, int k, uint64_t seed)
+static void firefly_halves(float *a, float *b, size_t n, double q, int k, uint64_t seed)
 {
-    enum { W = 256, H = 256 };
-    const size_t n = (size_t)W * H * 3;
-    float *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b);
-    cr_assert(a && b);
     uint64_t state = seed;
     for (size_t i = 0; i < n; i++) {
         double sa = 0.0, sb = 0.0;
@@ -110,7 +106,22 @@ static double firefly_ratio(double q, int k, uint64_t seed)
         a[i] = (float)(sa / k);
         b[i] = (float)(sb / k);
     }
-    double expected = (1.0 - q) / (q * 2.0 * k) / (1.0 + 1e-2);
+}
+
+/* The true relMSE of such a pixel's m, 2k samples. */
+static double firefly_truth(double q, int k)
+{
+    return (1.0 - q) / (q * 2.0 * k) / (1.0 + 1e-2);
+}
+
+static double firefly_ratio(double q, int k, uint64_t seed)
+{
+    enum { W = 256, H = 256 };
+    const size_t n = (size_t)W * H * 3;
+    float *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b);
+    cr_assert(a && b);
+    firefly_halves(a, b, n, q, k, seed);
+    double expected = firefly_truth(q, k);
     double got = rt_estimate_relmse(a, b, NULL, W, H, NULL);
     free(a);
     free(b);
@@ -138,8 +149,11 @@ Test(error_estimate, fireflies_do_not_hide_their_noise)
  * too dark and the estimate high (measured 1.48× the truth over the
  * image), and a dark one next to bright blocks too bright. With the true
  * image as the `denoised` stand-in, the stand-in is the true value except
- * where a pixel's own value is over twice it (none here): measured 0.985
- * (taking the larger of the two everywhere, an earlier rule: 0.906). Bounds:
+ * where a pixel's own value is over twice it (none here), plus the
+ * neighbours' residual m − y where positive, which is noise here and tops
+ * up the dark pixels beside the bright blocks: measured 0.950 (0.985
+ * without the residual; taking the larger of the two everywhere, an
+ * earlier rule: 0.906). Bounds:
  * above 1.3, and [0.94, 1.01] (the noise of the mean over 64²×3 channels is
  * 0.3 %). */
 Test(error_estimate, denoised_standin_keeps_the_edges_of_lights)
@@ -170,6 +184,33 @@ Test(error_estimate, denoised_standin_keeps_the_edges_of_lights)
     free(a);
     free(b);
     free(y);
+}
+
+/* Every pixel sees a small bright light now and then (y = 1, each sample
+ * 0 or 1/q with probability q = 1/4, 8 samples per half, as in
+ * firefly_ratio), and the `denoised` stand-in has cut the light's paths:
+ * 0.1 everywhere, the rest moved away. D alone would read
+ * (1 + ε)/(0.1² + ε) = 50× the truth. What the denoiser took from the 24
+ * neighbours within 2 pixels, m − D = 0.9 on average (±0.09), tops the
+ * stand-in up to y without the pixel's own samples: measured 1.02 (the
+ * second-order term of 1/s² over that ±9 % is +2.5 %). Bounds [0.9, 1.15];
+ * the noise of the mean over 64²×3 channels is under 1 %. */
+Test(error_estimate, denoised_standin_gets_back_what_was_cut_from_the_neighbours)
+{
+    enum { W = 64, H = 64, K = 8 };
+    const size_t n = (size_t)W * H * 3;
+    const double q = 0.25;
+    float *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b), *cut = malloc(n * sizeof *cut);
+    cr_assert(a && b && cut);
+    firefly_halves(a, b, n, q, K, 31337);
+    for (size_t i = 0; i < n; i++)
+        cut[i] = 0.1f;
+    double ratio = rt_estimate_relmse(a, b, cut, W, H, NULL) / firefly_truth(q, K);
+    cr_log_info("estimate/true with a stand-in that cut 90 %% of each pixel: %.3f", ratio);
+    cr_expect(ratio > 0.9 && ratio < 1.15, "estimate/true %.3f (allowed 0.9..1.15)", ratio);
+    free(a);
+    free(b);
+    free(cut);
 }
 
 /* ------------------------------------------------------------ real renders */
@@ -363,8 +404,9 @@ Test(error_estimate, agrees_with_the_spread_of_seeds, .timeout = 300)
 
 /* With the render denoised as the stand-in for the true value (what `rt
  * render` shows: error_estimate.c standin), the estimate matches the
- * seeds' spread within ±30 % at 64 spp: measured 1.104 on cornell and
- * 0.985 on smallpt (the neighbours alone 1.103, 1.002). At 8 spp the
+ * seeds' spread within ±30 % at 64 spp: measured 1.066 on cornell and
+ * 0.961 on smallpt (1.104 and 0.985 before the neighbours' residual; the
+ * neighbours alone 1.078, 0.964). At 8 spp the
  * seeds' spread itself reads low (see above): cornell 1.99 with the
  * stand-in, 2.20 without, too close to test. What the stand-in corrects is
  * tested exactly on synthetic halves (denoised_standin_keeps_the_edges_of_lights)
@@ -501,12 +543,14 @@ Test(error_estimate_cli, target_relmse_stops_early, .timeout = 120)
  * its stand-in: at --spp 7 the passes are 1, 2 and 4 samples, the stand-in
  * is made at 7 (the first count ≥ 4), and the same render made here in one
  * call (the same samples) gives the same number to the 5 digits printed;
- * the neighbours alone give another. */
+ * the neighbours alone give another (seed 4: 0.109 against 0.0416; with
+ * seed 5, the test's seed before the neighbours' residual, the two came
+ * within 0.7 % of each other). */
 Test(error_estimate_cli, stats_estimate_uses_the_denoised_standin, .timeout = 120)
 {
     char err[4096];
     int status = render_cornell((const char *const[]){"--width", "48", "--height", "36", "--spp",
-                                                      "7", "--seed", "5", "--stats", "-q", NULL},
+                                                      "7", "--seed", "4", "--stats", "-q", NULL},
                                 err, sizeof err);
     cr_assert_eq(status, 0, "%s", err);
     const char *line = strstr(err, "estimated relMSE: ");
@@ -515,7 +559,7 @@ Test(error_estimate_cli, stats_estimate_uses_the_denoised_standin, .timeout = 12
 
     rt_scene scene;
     load(&scene, "scenes/cornell.json", 48, 36);
-    scene.integrator.seed = 5;
+    scene.integrator.seed = 4;
     rt_renderer *r = render_aovs(&scene, 0, 7, RT_DENOISE_AOVS);
     double expected = estimate_with_denoised(r), neighbours = rt_renderer_estimate_relmse(r, NULL);
     cr_expect(fabs(printed / expected - 1.0) < 1e-4, "printed %.6g, the core's %.6g", printed,

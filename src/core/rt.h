@@ -779,16 +779,19 @@ double rt_denoised_relmse(const float *rgb, const float *error, int width, int h
  * squared value plus 1e-2 as in the benchmarks' relMSE, the value's
  * stand-in being its 8 neighbours' mean or, given `denoised` (the same
  * render denoised, rt_renderer_denoise, at this or an earlier sample count;
- * may be NULL), the pixel's denoised value, or the neighbours' mean where
- * the denoiser cut the pixel's own rare bright paths and the neighbours saw
- * them (src/core/film/error_estimate.c says when and why); the image's is the mean over
- * pixels and channels. per_pixel (may be NULL) gets each pixel's.
- * A noise-free image (a = b) gives exactly 0. */
+ * may be NULL), the pixel's denoised value plus what the denoiser took from
+ * its 24 neighbours within 2 pixels (where positive), or the neighbours'
+ * mean where the denoiser cut the pixel's own rare bright paths and the
+ * neighbours saw them (src/core/film/error_estimate.c says when and why);
+ * the image's is the mean over pixels and channels. per_pixel (may be
+ * NULL) gets each pixel's. A noise-free image (a = b) gives exactly 0;
+ * −1 for a NULL half, an empty size or no memory for five rows' terms. */
 double rt_estimate_relmse(const float *half_a, const float *half_b, const float *denoised,
                           int width, int height, float *per_pixel);
 
 /* The renderer's estimated relMSE from its halves (RT_AOV_HALF_EVEN and
- * _ODD requested), or −1 without them; `denoised` as above (may be NULL).
+ * _ODD requested), or −1 without them (or a sample in each, or memory for
+ * five rows' terms); `denoised` as above (may be NULL).
  * Not during a render. */
 double rt_renderer_estimate_relmse(const rt_renderer *renderer, const float *denoised);
 

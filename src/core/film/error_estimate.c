@@ -39,8 +39,24 @@
  *   D, but the neighbours' mean where the pixel's own value is over 2D and
  *     the neighbours are above D by one to three of their standard
  *     deviations: 1.03–1.17, smallpt 0.91–0.95, bunny 0.87–1.01, materials
- *     96×72 3.8 → 1.12 (4–256 spp), 660×560 1.19 → 0.89 (4–128): the one
- *     taken when D is given (it errs high rather than low).
+ *     96×72 3.8 → 1.12 (4–256 spp), 660×560 1.19 → 0.89 (4–128) (against
+ *     materials 660×560's later 4096-spp reference 1.36 → 0.89, and cornell
+ *     1.29 at 16 spp);
+ *   that, with D topped up by what the denoiser took from the 24
+ *     neighbours within 2 pixels (m − D averaged over them, where
+ *     positive): cornell 0.96–1.12, smallpt 0.89–1.01, bunny 0.83–1.01,
+ *     materials 96×72 2.74 → 0.97, 660×560 1.10 → 0.86 (4–512 spp): the
+ *     one taken when D is given. Where the denoiser cut a pixel's rare
+ *     bright paths, D is its value without them and reads it dark exactly
+ *     when its halves differ most (materials 96×72 at 4 spp: where the
+ *     reference's relative variance per sample is 1–100, 2.5 % of the
+ *     channels, the estimate with D alone read 34× their true share);
+ *     its neighbours' residuals are that share measured without its own
+ *     samples. Wider (48 neighbours) or added to the neighbours' branch
+ *     too: within 0.05 of it; s² + 3·Var(s), the second-order correction
+ *     of 1/s² for the neighbours' noise, barely moved the neighbours' mean
+ *     (4.9 → 4.7 on materials 96×72 at 4 spp: Var(s) is read from the same
+ *     heavy-tailed halves); max(D, α·m) for a cut pixel fell to 0.1 there.
  * The neighbours' mean is independent of the pixel's own samples, so a
  * firefly cannot hide itself; it errs low where the neighbours are darker
  * than the pixel (the edge of a light) or miss the rare paths that carry
@@ -106,64 +122,151 @@ static double variance_weight(const halves *h, size_t p)
     return na * nb / ((na + nb) * (na + nb));
 }
 
-/* The mean value of the pixel's 8 neighbours inside the image, without the
- * pixel itself: a stand-in for y that is independent of the pixel's own
- * samples (see the top); *variance gets the variance of that mean, from
- * each neighbour's halves. */
-static double neighbours_value(const halves *h, int x, int y, int c, double *variance)
+/* What the estimate reads of one channel of a pixel, computed once for
+ * each (the neighbourhoods below read each pixel up to 24 times). */
+typedef struct channel_terms {
+    double value;        /* m */
+    double variance;     /* Var(m)'s estimate, (a−b)²·n_a·n_b/(n_a+n_b)² */
+    double residual;     /* m − D: what the denoiser took (0 without D) */
+    double residual_row; /* the residual summed along the row within RESIDUAL_RADIUS */
+} channel_terms;
+
+/* The neighbourhoods reach RESIDUAL_RADIUS rows up and down: the terms of
+ * that many rows around the current one are kept, row y in slot y mod
+ * RING_ROWS. */
+#define RESIDUAL_RADIUS 2
+#define RING_ROWS (2 * RESIDUAL_RADIUS + 1)
+
+typedef struct rows {
+    const halves *h;
+    channel_terms *ring; /* RING_ROWS × width × 3 */
+} rows;
+
+static const channel_terms *terms_at(const rows *r, int x, int y, int c)
 {
+    return &r->ring[((size_t)(y % RING_ROWS) * r->h->width + x) * 3 + c];
+}
+
+static void fill_row(rows *r, const float *denoised, int y)
+{
+    const halves *h = r->h;
+    channel_terms *row = &r->ring[(size_t)(y % RING_ROWS) * h->width * 3];
+    for (int x = 0; x < h->width; x++) {
+        size_t p = (size_t)y * h->width + x;
+        double weight = variance_weight(h, p);
+        for (int c = 0; c < 3; c++) {
+            double d = half_value(h, 0, p, c) - half_value(h, 1, p, c);
+            channel_terms *t = &row[3 * x + c];
+            t->value = pixel_value(h, p, c);
+            t->variance = weight * d * d;
+            t->residual = denoised ? t->value - denoised[3 * p + c] : 0.0;
+        }
+    }
+    /* A sliding sum: the window [x − R, x + R] inside the row. */
+    for (int c = 0; c < 3; c++) {
+        double sum = 0.0;
+        for (int x = 0; x < RESIDUAL_RADIUS && x < h->width; x++)
+            sum += row[3 * x + c].residual;
+        for (int x = 0; x < h->width; x++) {
+            if (x + RESIDUAL_RADIUS < h->width)
+                sum += row[3 * (x + RESIDUAL_RADIUS) + c].residual;
+            if (x - RESIDUAL_RADIUS - 1 >= 0)
+                sum -= row[3 * (x - RESIDUAL_RADIUS - 1) + c].residual;
+            row[3 * x + c].residual_row = sum;
+        }
+    }
+}
+
+/* The mean value of the pixel's 8 neighbours inside the image, without the
+ * pixel itself: independent of the pixel's own samples (see the top);
+ * *variance gets the variance of that mean, from each neighbour's halves. */
+static double neighbours_value(const rows *r, int x, int y, int c, double *variance)
+{
+    const halves *h = r->h;
     double sum = 0.0, var = 0.0;
     int count = 0;
     for (int yy = y > 0 ? y - 1 : 0; yy <= y + 1 && yy < h->height; yy++)
         for (int xx = x > 0 ? x - 1 : 0; xx <= x + 1 && xx < h->width; xx++)
             if (xx != x || yy != y) {
-                size_t q = (size_t)yy * h->width + xx;
-                double d = half_value(h, 0, q, c) - half_value(h, 1, q, c);
-                sum += pixel_value(h, q, c);
-                var += variance_weight(h, q) * d * d;
+                const channel_terms *t = terms_at(r, xx, yy, c);
+                sum += t->value;
+                var += t->variance;
                 count++;
             }
     *variance = count ? var / ((double)count * count) : 0.0;
     /* A 1×1 image has no neighbours: its own value it is. */
-    return count ? sum / count : pixel_value(h, (size_t)y * h->width + x, c);
+    return count ? sum / count : terms_at(r, x, y, c)->value;
 }
 
-/* y's stand-in: the neighbours' mean without a denoised image; with one,
- * the denoised value D, unless the denoiser took most of the pixel's own
- * value away (m > 2D: it cut rare bright paths there, perhaps a highlight
- * smaller than a pixel) and the neighbours are brighter than D by more than
- * one standard deviation of their mean (they saw such paths too) but by
- * less than three (more, and the pixel is darker than its surroundings:
- * beside a light or a highlight); then the neighbours' mean (see the top). */
-static double standin(const halves *h, const float *denoised, int x, int y, int c)
+static int window_count(int at, int size)
+{
+    int lo = at > RESIDUAL_RADIUS ? at - RESIDUAL_RADIUS : 0;
+    int hi = at + RESIDUAL_RADIUS < size ? at + RESIDUAL_RADIUS : size - 1;
+    return hi - lo + 1;
+}
+
+/* The residual m − D averaged over the pixel's neighbours within
+ * RESIDUAL_RADIUS inside the image, the pixel itself excluded, from the
+ * rows' sliding sums; 0 for a 1×1 image. */
+static double neighbours_residual(const rows *r, int x, int y, int c)
+{
+    const halves *h = r->h;
+    double sum = -terms_at(r, x, y, c)->residual;
+    for (int yy = y > RESIDUAL_RADIUS ? y - RESIDUAL_RADIUS : 0;
+         yy <= y + RESIDUAL_RADIUS && yy < h->height; yy++)
+        sum += terms_at(r, x, yy, c)->residual_row;
+    int count = window_count(x, h->width) * window_count(y, h->height) - 1;
+    return count ? sum / count : 0.0;
+}
+
+/* y's stand-in: the mean of the 8 neighbours without a denoised image;
+ * with one, the denoised value D plus what the denoiser took from the 24
+ * neighbours within 2 pixels, m − D averaged over them where positive
+ * (their share of rare bright paths, which D lacks; see the top), unless
+ * the denoiser took most of the pixel's own value away (m > 2D: it cut
+ * rare bright paths there, perhaps a highlight smaller than a pixel) and
+ * the 8 neighbours are brighter than D by more than one standard deviation
+ * of their mean (they saw such paths too) but by less than three (more,
+ * and the pixel is darker than its surroundings: beside a light or a
+ * highlight); then the neighbours' mean. */
+static double standin(const rows *r, const float *denoised, int x, int y, int c)
 {
     double variance;
-    double s = neighbours_value(h, x, y, c, &variance);
+    double s = neighbours_value(r, x, y, c, &variance);
     if (!denoised)
         return s;
-    size_t p = (size_t)y * h->width + x;
-    double d = denoised[3 * p + c], above = s - d;
-    bool cut = pixel_value(h, p, c) > 2.0 * d;
+    double d = denoised[3 * ((size_t)y * r->h->width + x) + c], above = s - d;
+    bool cut = terms_at(r, x, y, c)->value > 2.0 * d;
     bool brighter = above > 0.0 && above * above > variance && above * above < 9.0 * variance;
-    return cut && brighter ? s : d;
+    if (cut && brighter)
+        return s;
+    return d + fmax(0.0, neighbours_residual(r, x, y, c));
 }
 
+/* −1 when out of memory for the rows' terms. */
 static double estimate(const halves *h, const float *denoised, float *per_pixel)
 {
+    rows r = {h, malloc((size_t)RING_ROWS * h->width * 3 * sizeof *r.ring)};
+    if (!r.ring)
+        return -1.0;
+    for (int y = 0; y < RESIDUAL_RADIUS && y < h->height; y++)
+        fill_row(&r, denoised, y);
     double total = 0.0;
-    for (int y = 0; y < h->height; y++)
+    for (int y = 0; y < h->height; y++) {
+        if (y + RESIDUAL_RADIUS < h->height)
+            fill_row(&r, denoised, y + RESIDUAL_RADIUS);
         for (int x = 0; x < h->width; x++) {
-            size_t p = (size_t)y * h->width + x;
-            double weight = variance_weight(h, p), pixel = 0.0;
+            double pixel = 0.0;
             for (int c = 0; c < 3; c++) {
-                double d = half_value(h, 0, p, c) - half_value(h, 1, p, c);
-                double s = standin(h, denoised, x, y, c);
-                pixel += weight * d * d / (s * s + RELMSE_EPSILON);
+                double s = standin(&r, denoised, x, y, c);
+                pixel += terms_at(&r, x, y, c)->variance / (s * s + RELMSE_EPSILON);
             }
             total += pixel;
             if (per_pixel)
-                per_pixel[p] = (float)(pixel / 3.0);
+                per_pixel[(size_t)y * h->width + x] = (float)(pixel / 3.0);
         }
+    }
+    free(r.ring);
     return total / (3.0 * (double)h->width * h->height);
 }
 
