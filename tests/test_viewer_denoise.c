@@ -101,13 +101,16 @@ static void fake_output(const rt_denoise_input *in, float *out)
         atomic_store(&ran_spp[n], (int)in->color[0]);
 }
 
+/* Also fills the stand-in when asked for one (options->standin): three
+ * times the colour, unlike the picture. */
 static rt_status fake_quick(const rt_denoise_input *in, const rt_denoise_options *o, float *out,
                             rt_error *err)
 {
-    (void)o;
     (void)err;
     atomic_fetch_add(&started, 1);
     fake_output(in, out);
+    for (int i = 0; o->standin && i < 3 * in->width * in->height; i++)
+        o->standin[i] = 3.0f * in->color[i];
     return RT_OK;
 }
 
@@ -203,6 +206,28 @@ Test(viewer_denoise, a_job_is_denoised_and_handed_out_once)
     }
     cr_expect(!denoise_thread_take(t, rgba, &r, &seen), "handed out once");
     cr_expect_geq(atomic_load(&wakes), 1, "the main thread is woken for it");
+    denoise_thread_stop(t);
+}
+
+/* The error estimate's stand-in is the one the same denoise made beside
+ * the picture (rt_denoise_options.standin, as `rt render` makes it), not
+ * the picture; handed out once per result, and only for its edit. */
+Test(viewer_denoise, the_estimate_gets_the_standin_made_beside_the_picture)
+{
+    denoise_thread *t = start(fake_quick);
+    float rgb[W * H * 3];
+    uint64_t seen = 0;
+    int spp = 0;
+    cr_expect(!denoise_thread_copy_standin(t, 0, rgb, &seen, &spp), "nothing yet");
+    submit(t, 0, 4);
+    wait_idle(t);
+    cr_expect(!denoise_thread_copy_standin(t, 1, rgb, &seen, &spp), "another edit's");
+    cr_assert(denoise_thread_copy_standin(t, 0, rgb, &seen, &spp));
+    cr_expect_eq(spp, 4);
+    cr_expect_eq(seen, 1u);
+    for (int i = 0; i < W * H * 3; i++)
+        cr_expect_eq(rgb[i], 12.0f, "the stand-in (3 × colour 4), not the picture (8.5): %d", i);
+    cr_expect(!denoise_thread_copy_standin(t, 0, rgb, &seen, &spp), "handed out once");
     denoise_thread_stop(t);
 }
 

@@ -309,13 +309,17 @@ Test(viewer_render_loop, a_shutter_edit_resets_everything_and_other_edits_do_not
 static atomic_int identity_jobs;
 
 /* A stand-in denoiser that returns the colour it was given, so the result
- * can be compared with the accumulation the job was taken from. */
+ * can be compared with the accumulation the job was taken from, and twice
+ * the colour as the error estimate's stand-in (options->standin), so that
+ * a test sees which of the two the estimate took. */
 static rt_status identity(const rt_denoise_input *in, const rt_denoise_options *o, float *out,
                           rt_error *err)
 {
-    (void)o;
     (void)err;
-    memcpy(out, in->color, sizeof *out * 3 * (size_t)in->width * (size_t)in->height);
+    size_t n = 3 * (size_t)in->width * (size_t)in->height;
+    memcpy(out, in->color, sizeof *out * n);
+    for (size_t i = 0; o->standin && i < n; i++)
+        o->standin[i] = 2.0f * in->color[i];
     atomic_fetch_add(&identity_jobs, 1);
     return RT_OK;
 }
@@ -398,9 +402,10 @@ Test(viewer_render_loop, denoise_jobs_follow_the_doubling_and_an_edit_discards_t
     cr_expect(st.denoise_jobs >= 1 && st.denoise_jobs <= 3, "%d jobs", st.denoise_jobs);
     expect_fresh_radiance(rgba, &copy, 6);
     /* The title's estimate is the renderer's own, taken after the last pass,
-     * with the newest denoised picture published by then as its stand-in
-     * (which one depends on the threads' timing: the status says; the
-     * identity denoiser's picture is the radiance at that count). */
+     * with the stand-in the newest denoise published by then made beside
+     * its picture (which one depends on the threads' timing: the status
+     * says; the identity denoiser's stand-in is twice the radiance at that
+     * count, its picture the radiance). */
     rt_renderer *fresh;
     cr_assert_eq(rt_renderer_create(&copy, 1, &fresh, &err), RT_OK, "%s", err.message);
     cr_assert_eq(rt_renderer_set_aovs(fresh, RT_DENOISE_AOVS, &err), RT_OK, "%s", err.message);
@@ -412,6 +417,8 @@ Test(viewer_render_loop, denoise_jobs_follow_the_doubling_and_an_edit_discards_t
         cr_assert_not_null(standin);
         rt_renderer_render(fresh, standin_spp);
         rt_renderer_copy_radiance(fresh, standin);
+        for (size_t i = 0; i < 3 * (size_t)copy.width * copy.height; i++)
+            standin[i] *= 2.0f;
     }
     rt_renderer_render(fresh, 6 - standin_spp);
     cr_expect_eq(st.relmse, rt_renderer_estimate_relmse(fresh, standin), "%g (stand-in at %d spp)",

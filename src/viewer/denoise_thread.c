@@ -33,12 +33,13 @@ struct denoise_thread {
     denoise_job *filling, *waiting, *running_job;
     bool have_waiting, running;
 
-    /* Touched by the denoise thread only. */
-    float *out;
+    /* Touched by the denoise thread only: the picture and beside it the
+     * error estimate's stand-in for the true image (rt_denoise_options.standin). */
+    float *out, *out_standin;
     uint64_t failed_generation; /* + 1: the last generation an error was printed for */
 
     /* Guarded by result_lock. */
-    float *published;
+    float *published, *published_standin;
     denoise_result result;
 };
 
@@ -93,7 +94,7 @@ static bool run_job(denoise_thread *t, const denoise_job *job)
         return false;
     rt_denoise_input input = {job->width,  job->height, job->color, {job->half[0], job->half[1]},
                               job->albedo, job->normal, job->depth};
-    rt_denoise_options options = {t->threads, stale_or_quitting, &cancel, NULL, NULL};
+    rt_denoise_options options = {t->threads, stale_or_quitting, &cancel, NULL, t->out_standin};
     rt_error err;
     rt_status status = t->fn(&input, &options, t->out, &err);
     if (status == RT_OK)
@@ -116,6 +117,9 @@ static bool publish(denoise_thread *t, const denoise_job *job, double seconds)
         float *swap = t->published;
         t->published = t->out;
         t->out = swap;
+        swap = t->published_standin;
+        t->published_standin = t->out_standin;
+        t->out_standin = swap;
         t->result.generation = job->generation;
         t->result.spp = job->spp;
         t->result.seconds = seconds;
@@ -158,7 +162,9 @@ static void free_buffers(denoise_thread *t)
     for (int i = 0; i < 3; i++)
         free(t->jobs[i].color);
     free(t->out);
+    free(t->out_standin);
     free(t->published);
+    free(t->published_standin);
 }
 
 rt_status denoise_thread_start(int width, int height, int threads, denoise_fn fn,
@@ -173,8 +179,10 @@ rt_status denoise_thread_start(int width, int height, int threads, denoise_fn fn
         ok = job_alloc(&t->jobs[i], width, height);
     if (ok) {
         t->out = calloc(pixels * 3, sizeof *t->out);
+        t->out_standin = calloc(pixels * 3, sizeof *t->out_standin);
         t->published = calloc(pixels * 3, sizeof *t->published);
-        ok = t->out && t->published;
+        t->published_standin = calloc(pixels * 3, sizeof *t->published_standin);
+        ok = t->out && t->out_standin && t->published && t->published_standin;
     }
     if (!ok) {
         if (t)
@@ -280,14 +288,15 @@ bool denoise_thread_take(denoise_thread *t, float *rgba, denoise_result *result,
     return take;
 }
 
-bool denoise_thread_copy_rgb(denoise_thread *t, uint64_t generation, float *rgb, uint64_t *seen,
-                             int *spp)
+bool denoise_thread_copy_standin(denoise_thread *t, uint64_t generation, float *rgb,
+                                 uint64_t *seen, int *spp)
 {
     if (pthread_mutex_trylock(&t->result_lock) != 0)
         return false;
     bool copy = t->result.serial > *seen && t->result.generation == generation;
     if (copy) {
-        memcpy(rgb, t->published, 3 * (size_t)t->width * (size_t)t->height * sizeof *rgb);
+        memcpy(rgb, t->published_standin,
+               3 * (size_t)t->width * (size_t)t->height * sizeof *rgb);
         *seen = t->result.serial;
         *spp = t->result.spp;
     }

@@ -78,10 +78,13 @@ bool denoise_thread_take(denoise_thread *t, float *rgba, denoise_result *result,
                          uint64_t *seen);
 
 /* Never blocks. If a result newer than *seen is published and shows edit
- * `generation`, copies its radiance into `rgb` (width×height×3), sets *seen
- * and *spp (its samples per pixel) and returns true: the error estimate's
- * stand-in for the true image (rt_renderer_estimate_relmse). */
-bool denoise_thread_copy_rgb(denoise_thread *t, uint64_t generation, float *rgb, uint64_t *seen,
-                             int *spp);
+ * `generation`, copies into `rgb` (width×height×3) the stand-in for the
+ * true image the same denoise made beside the picture
+ * (rt_denoise_options.standin: what the filter moved or cut returned
+ * within 16 pixels, as `rt render` makes it), sets *seen and *spp (its
+ * samples per pixel) and returns true: the error estimate's stand-in
+ * (rt_renderer_estimate_relmse). */
+bool denoise_thread_copy_standin(denoise_thread *t, uint64_t generation, float *rgb,
+                                 uint64_t *seen, int *spp);
 
 #endif

@@ -47,8 +47,9 @@ struct render_loop {
     int pass_count;
     uint64_t samples_seen; /* samples_total of the accumulation after the last pass */
     int threads;
-    /* The error estimate's stand-in for the true image: the newest denoised
-     * picture of edit standin_generation, made at standin_spp (0: none). */
+    /* The error estimate's stand-in for the true image: the newest denoise's
+     * (rt_denoise_options.standin) of edit standin_generation, made at
+     * standin_spp (0: none). */
     float *standin;
     uint64_t standin_seen, standin_generation;
     int standin_spp;
@@ -177,15 +178,17 @@ static void start_accumulation(render_loop *l, uint64_t generation, reset_kind k
     pthread_mutex_unlock(&l->display_lock);
 }
 
-/* Render thread: the newest denoised picture of edit `generation` (copied
- * without waiting), or NULL while it has none; the error estimate then
- * takes the neighbours alone for the true image (README "Error estimate"). */
+/* Render thread: the stand-in made by the newest denoise of edit
+ * `generation` (copied without waiting), or NULL while it has none; the
+ * error estimate then takes the neighbours alone for the true image
+ * (README "Error estimate"). */
 static const float *estimate_standin(render_loop *l, denoise_thread *t, uint64_t generation)
 {
     if (!l->standin)
         l->standin = malloc(3 * (size_t)l->scene.width * (size_t)l->scene.height * sizeof *l->standin);
     int spp;
-    if (l->standin && denoise_thread_copy_rgb(t, generation, l->standin, &l->standin_seen, &spp)) {
+    if (l->standin &&
+        denoise_thread_copy_standin(t, generation, l->standin, &l->standin_seen, &spp)) {
         l->standin_generation = generation;
         l->standin_spp = spp;
     }

@@ -69,12 +69,13 @@
  * Taking the larger of the two everywhere reads low as samples grow (the
  * larger of two noisy values is biased up). D may come from an earlier,
  * smaller sample count of the same render: it stands in for y, which does
- * not change as samples are added. `rt render` and the benchmarks make D
- * with the denoiser's energy returned within 16 pixels
+ * not change as samples are added. `rt render`, the viewer and the
+ * benchmarks make D with the denoiser's energy returned within 16 pixels
  * (RT_DENOISE_STANDIN_RADIUS), not over the whole image as the image it
  * writes: the box keeps a rare path's energy near the pixels that found it
  * (with the whole-image D cornell 128² read 1.35× the truth at 4 spp,
- * materials 660×560 2.32×).
+ * materials 660×560 2.32×; with the neighbours' residual, the viewer's picture
+ * as D read materials 660×560 1.80 at 4 spp against 1.08).
  * bench/README.md "Error estimate" has the numbers on cornell, smallpt,
  * bunny and materials from 4 to 1024 spp. */
 #include <math.h>
