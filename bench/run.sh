@@ -187,12 +187,16 @@ if part estimate; then
     # at its own 660×560, where its highlights cover pixels (its reference
     # takes about 24 CPU minutes: at 1024 spp its own noise, under-read by
     # its halves' estimate, made the truth up to 1.2× too high, bench/README.md
-    # "Error estimate").
+    # "Error estimate"); the materials issue's other scenes at the error
+    # part's sizes, sharing its references.
     for spec in "cornell cornell_small scenes/cornell.json 128x128 4096" \
                 "smallpt smallpt_small scenes/smallpt.json 128x96 4096" \
                 "bunny bunny_small scenes/bunny.json 96x96 4096" \
                 "materials materials_small scenes/materials.json 96x72 8192" \
-                "materials_660x560 materials_660x560 scenes/materials.json 660x560 4096"; do
+                "materials_660x560 materials_660x560 scenes/materials.json 660x560 4096" \
+                "sky sky scenes/sky.json 128x96 4096" \
+                "panel panel scenes/panel.json 128x96 4096" \
+                "lights lights scenes/lights.json 160x120 4096"; do
         read -r name ref_name scene size ref_spp <<< "$spec"
         ref_spp=${ESTIMATE_REF_SPP:-$ref_spp}
         ref=bench/refs/$ref_name
