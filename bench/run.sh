@@ -13,8 +13,9 @@
 #              render's own even/odd halves) up to ESTIMATE_MAX_SPP (256) on
 #              cornell, smallpt, bunny and materials at reduced sizes, against
 #              the NAME_small references (4096 spp, materials 8192, or
-#              ESTIMATE_REF_SPP; rendered here when missing or stale), in
-#              bench/out/estimate/.
+#              ESTIMATE_REF_SPP; rendered here when missing or stale),
+#              materials at 660×560, and sky, panel and lights against the
+#              error part's references, in bench/out/estimate/.
 # BENCH_ONLY=speed,callgrind,error,denoise,estimate picks parts; REPS, POV_REPS set repetitions.
 # Everything printed is also in bench/out/bench.log.
 set -euo pipefail
