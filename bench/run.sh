@@ -189,7 +189,10 @@ if part estimate; then
     # takes about 24 CPU minutes: at 1024 spp its own noise, under-read by
     # its halves' estimate, made the truth up to 1.2× too high, bench/README.md
     # "Error estimate"); the materials issue's other scenes at the error
-    # part's sizes, sharing its references.
+    # part's sizes, sharing its references, except lights: its 4096-spp
+    # reference's own relMSE (9.4e-4) is 31 and 71 % of the truth at 512
+    # and 1024 spp; the 32768-spp one's (1.2e-4, about 11 CPU minutes) is
+    # 4 and 9 %.
     for spec in "cornell cornell_small scenes/cornell.json 128x128 4096" \
                 "smallpt smallpt_small scenes/smallpt.json 128x96 4096" \
                 "bunny bunny_small scenes/bunny.json 96x96 4096" \
@@ -197,7 +200,7 @@ if part estimate; then
                 "materials_660x560 materials_660x560 scenes/materials.json 660x560 4096" \
                 "sky sky scenes/sky.json 128x96 4096" \
                 "panel panel scenes/panel.json 128x96 4096" \
-                "lights lights scenes/lights.json 160x120 4096"; do
+                "lights lights_32768 scenes/lights.json 160x120 32768"; do
         read -r name ref_name scene size ref_spp <<< "$spec"
         ref_spp=${ESTIMATE_REF_SPP:-$ref_spp}
         ref=bench/refs/$ref_name
