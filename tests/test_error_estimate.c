@@ -11,6 +11,7 @@
 #include <criterion/criterion.h>
 #include <fcntl.h>
 #include <math.h>
+#include <stdbool.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -59,6 +60,26 @@ Test(error_estimate, bad_arguments_give_minus_one)
     cr_assert_eq(rt_estimate_relmse(a, a, NULL, 0, 1, NULL), -1.0);
 }
 
+/* The images of a synthetic test, n floats each: the two halves and the
+ * `denoised` stand-in (unused by some). */
+typedef struct synthetic {
+    float *a, *b, *standin;
+} synthetic;
+
+static synthetic synthetic_alloc(size_t n)
+{
+    synthetic s = {malloc(n * sizeof(float)), malloc(n * sizeof(float)), malloc(n * sizeof(float))};
+    cr_assert(s.a && s.b && s.standin);
+    return s;
+}
+
+static void synthetic_free(synthetic *s)
+{
+    free(s->a);
+    free(s->b);
+    free(s->standin);
+}
+
 /* Halves a = y + e_a, b = y + e_b with e ~ N(0, s²) independent: the pixel
  * value m = (a+b)/2 has Var(m) = s²/2, so the true relMSE is
  * (s²/2)/(y² + 1e-2). With s ≪ y the estimator's denominator a·b is y² to
@@ -69,8 +90,8 @@ Test(error_estimate, known_variance_is_recovered)
 {
     enum { W = 256, H = 256 };
     const size_t n = (size_t)W * H * 3;
-    float *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b);
-    cr_assert(a && b);
+    synthetic im = synthetic_alloc(n);
+    float *a = im.a, *b = im.b;
     uint64_t state = 12345;
     const double y = 0.8, s = 0.01;
     for (size_t i = 0; i < n; i++) {
@@ -80,8 +101,7 @@ Test(error_estimate, known_variance_is_recovered)
     double expected = 0.5 * s * s / (y * y + 1e-2);
     double got = rt_estimate_relmse(a, b, NULL, W, H, NULL);
     cr_assert(fabs(got / expected - 1.0) < 0.02, "estimated %g, expected %g", got, expected);
-    free(a);
-    free(b);
+    synthetic_free(&im);
 }
 
 /* At low counts, pixels are dominated by fireflies: each half is the mean
@@ -118,13 +138,12 @@ static double firefly_ratio(double q, int k, uint64_t seed)
 {
     enum { W = 256, H = 256 };
     const size_t n = (size_t)W * H * 3;
-    float *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b);
-    cr_assert(a && b);
+    synthetic im = synthetic_alloc(n);
+    float *a = im.a, *b = im.b;
     firefly_halves(a, b, n, q, k, seed);
     double expected = firefly_truth(q, k);
     double got = rt_estimate_relmse(a, b, NULL, W, H, NULL);
-    free(a);
-    free(b);
+    synthetic_free(&im);
     return got / expected;
 }
 
@@ -160,8 +179,8 @@ Test(error_estimate, denoised_standin_keeps_the_edges_of_lights)
 {
     enum { W = 64, H = 64, B = 8 };
     const size_t n = (size_t)W * H * 3;
-    float *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b), *y = malloc(n * sizeof *y);
-    cr_assert(a && b && y);
+    synthetic im = synthetic_alloc(n);
+    float *a = im.a, *b = im.b, *y = im.standin;
     uint64_t state = 4242;
     double truth = 0.0;
     for (int py = 0; py < H; py++)
@@ -181,9 +200,7 @@ Test(error_estimate, denoised_standin_keeps_the_edges_of_lights)
                 standin);
     cr_expect_gt(neighbours, 1.3);
     cr_expect(standin > 0.94 && standin < 1.01, "with the true image as stand-in: %.3f", standin);
-    free(a);
-    free(b);
-    free(y);
+    synthetic_free(&im);
 }
 
 /* Every pixel sees a small bright light now and then (y = 1, each sample
@@ -192,25 +209,91 @@ Test(error_estimate, denoised_standin_keeps_the_edges_of_lights)
  * 0.1 everywhere, the rest moved away. D alone would read
  * (1 + ε)/(0.1² + ε) = 50× the truth. What the denoiser took from the 24
  * neighbours within 2 pixels, m − D = 0.9 on average (±0.09), tops the
- * stand-in up to y without the pixel's own samples: measured 1.02 (the
- * second-order term of 1/s² over that ±9 % is +2.5 %). Bounds [0.9, 1.15];
+ * stand-in up to y without the pixel's own samples (the second-order term
+ * of 1/s² over that ±9 % is +2.5 %); where the pixel was cut (m > 2D) and
+ * its 8 neighbours are brighter than D by more than one of their standard
+ * deviations, their mean is the stand-in: measured 1.068 (1.016 while
+ * that took neighbours brighter by at most 3 of them). Bounds [0.9, 1.15];
  * the noise of the mean over 64²×3 channels is under 1 %. */
 Test(error_estimate, denoised_standin_gets_back_what_was_cut_from_the_neighbours)
 {
     enum { W = 64, H = 64, K = 8 };
     const size_t n = (size_t)W * H * 3;
     const double q = 0.25;
-    float *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b), *cut = malloc(n * sizeof *cut);
-    cr_assert(a && b && cut);
+    synthetic im = synthetic_alloc(n);
+    float *a = im.a, *b = im.b, *cut = im.standin;
     firefly_halves(a, b, n, q, K, 31337);
     for (size_t i = 0; i < n; i++)
         cut[i] = 0.1f;
     double ratio = rt_estimate_relmse(a, b, cut, W, H, NULL) / firefly_truth(q, K);
     cr_log_info("estimate/true with a stand-in that cut 90 %% of each pixel: %.3f", ratio);
     cr_expect(ratio > 0.9 && ratio < 1.15, "estimate/true %.3f (allowed 0.9..1.15)", ratio);
-    free(a);
-    free(b);
-    free(cut);
+    synthetic_free(&im);
+}
+
+/* Lights of radiance L = 10, 4×4 pixels each on a 12-pixel grid over a
+ * dark floor (y = 0.05, 10 % noise), each with a rim one pixel wide that
+ * it covers in part: a rim sample is L with probability 1/2 (1/4 at the
+ * rim's corners), else 0, 8 samples per half. The `denoised` stand-in
+ * has cut the rims to the floor's value, as the denoiser cuts a light's
+ * edge that one half saw and the other hardly did (lights.json at 16 spp,
+ * bench/README.md "Lights against a 32768-spp reference"). Such a pixel
+ * was cut (m > 2D) and its 8 neighbours, part light, are above D by more
+ * than one of their standard deviations, so the stand-in is their mean.
+ * D alone would read the rims 2000× (their y² = 25 against 0.05² + ε);
+ * the rule before 2026-12-18 16:30 UTC, which took D plus the neighbours'
+ * residual where the neighbours were above D by more than 3 standard
+ * deviations, read 16.1×. Measured 1.138: a rim pixel beside a corner has
+ * the corner among its neighbours and its stand-in 6 % low. Bounds
+ * [1.0, 1.3]: the noise of the rims' (a − b)² over their 1500 channels
+ * is about 4 %. */
+Test(error_estimate, denoised_standin_reads_the_rims_of_lights_it_cut)
+{
+    enum { W = 60, H = 60, GRID = 12, LIGHT = 4, K = 8 };
+    const double L = 10.0, floor_value = 0.05;
+    const size_t n = (size_t)W * H * 3;
+    synthetic im = synthetic_alloc(n);
+    float *a = im.a, *b = im.b, *cut = im.standin;
+    uint64_t state = 2718;
+    double truth = 0.0;
+    for (int py = 0; py < H; py++)
+        for (int px = 0; px < W; px++) {
+            /* Position within the cell: the light at 4..7, its rim at 3 and 8. */
+            int cx = px % GRID, cy = py % GRID;
+            bool in_x = cx >= 4 && cx < 4 + LIGHT, in_y = cy >= 4 && cy < 4 + LIGHT;
+            bool rim_x = cx == 3 || cx == 4 + LIGHT, rim_y = cy == 3 || cy == 4 + LIGHT;
+            double p = in_x && in_y                         ? 1.0
+                       : (in_x && rim_y) || (rim_x && in_y) ? 0.5
+                       : rim_x && rim_y                     ? 0.25
+                                                            : 0.0;
+            for (int c = 0; c < 3; c++) {
+                size_t i = 3 * ((size_t)py * W + px) + c;
+                double y, half[2];
+                if (p == 0.0) {
+                    y = floor_value;
+                    for (int h = 0; h < 2; h++)
+                        half[h] = y * (1.0 + 0.1 * normal(&state));
+                    truth += 0.5 * (0.1 * y) * (0.1 * y) / (y * y + 1e-2);
+                } else {
+                    y = p * L;
+                    for (int h = 0; h < 2; h++) {
+                        int hits = 0;
+                        for (int k = 0; k < K; k++)
+                            hits += uniform01(&state) < p;
+                        half[h] = L * hits / K;
+                    }
+                    truth += p * (1.0 - p) * L * L / (2.0 * K) / (y * y + 1e-2);
+                }
+                a[i] = (float)half[0];
+                b[i] = (float)half[1];
+                cut[i] = (float)(p == 1.0 ? L : floor_value);
+            }
+        }
+    truth /= (double)n;
+    double ratio = rt_estimate_relmse(a, b, cut, W, H, NULL) / truth;
+    cr_log_info("estimate/true with the rims cut: %.3f", ratio);
+    cr_expect(ratio > 1.0 && ratio < 1.3, "estimate/true %.3f (allowed 1.0..1.3)", ratio);
+    synthetic_free(&im);
 }
 
 /* ------------------------------------------------------------ real renders */

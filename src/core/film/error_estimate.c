@@ -45,8 +45,8 @@
  *   that, with D topped up by what the denoiser took from the 24
  *     neighbours within 2 pixels (m − D averaged over them, where
  *     positive): cornell 0.96–1.12, smallpt 0.89–1.01, bunny 0.83–1.01,
- *     materials 96×72 2.74 → 0.97, 660×560 1.10 → 0.86 (4–512 spp): the
- *     one taken when D is given. Where the denoiser cut a pixel's rare
+ *     materials 96×72 2.74 → 0.97, 660×560 1.10 → 0.86 (4–512 spp),
+ *     lights 6.28 … 1.31 (4–256). Where the denoiser cut a pixel's rare
  *     bright paths, D is its value without them and reads it dark exactly
  *     when its halves differ most (materials 96×72 at 4 spp: where the
  *     reference's relative variance per sample is 1–100, 2.5 % of the
@@ -56,16 +56,27 @@
  *     too: within 0.05 of it; s² + 3·Var(s), the second-order correction
  *     of 1/s² for the neighbours' noise, barely moved the neighbours' mean
  *     (4.9 → 4.7 on materials 96×72 at 4 spp: Var(s) is read from the same
- *     heavy-tailed halves); max(D, α·m) for a cut pixel fell to 0.1 there.
+ *     heavy-tailed halves); max(D, α·m) for a cut pixel fell to 0.1 there;
+ *   that, with the neighbours' mean wherever the pixel was cut and they are
+ *     above D by more than one standard deviation of their mean, with no
+ *     upper limit: cornell 0.96–1.11, smallpt 0.83–1.00, bunny 0.81–1.01,
+ *     materials 96×72 2.67 → 0.89, 660×560 0.85–1.08, sky 0.95–1.03,
+ *     panel 0.77–1.00, lights 160×120 3.46, 1.89, 1.32 at 4–16 spp, then
+ *     0.76–1.12 (6.28 … 1.31 to 256 spp with the limit of three): the one
+ *     taken. A light's rim that one half saw and the other hardly did is
+ *     cut by the denoiser (lights.json at 16 spp: references 2–10, D
+ *     0.01–0.1) and its neighbours, the light itself, are far brighter than
+ *     D; the limit took them for the surroundings of a dark pixel, but a
+ *     pixel beside a light that does not see it is not cut.
  * The neighbours' mean is independent of the pixel's own samples, so a
  * firefly cannot hide itself; it errs low where the neighbours are darker
  * than the pixel (the edge of a light) or miss the rare paths that carry
  * its mean (caustics, highlights), and the estimate then reads high. The
  * denoiser keeps the edges its features show and returns cut fireflies'
  * energy to their region, so D is the better stand-in, except where it cut
- * a pixel's own rare bright paths (a highlight smaller than a pixel): there
- * the neighbours, when they are brighter (they saw such paths too) but not
- * so much brighter that the pixel must be darker than its surroundings.
+ * a pixel's own rare bright paths (a highlight smaller than a pixel, a
+ * light's rim): there the neighbours, when they are brighter (they saw such
+ * paths too, or they are the light).
  * Taking the larger of the two everywhere reads low as samples grow (the
  * larger of two noisy values is biased up). D may come from an earlier,
  * smaller sample count of the same render: it stands in for y, which does
@@ -77,7 +88,7 @@
  * materials 660×560 2.32×; with the neighbours' residual, the viewer's picture
  * as D read materials 660×560 1.80 at 4 spp against 1.08).
  * bench/README.md "Error estimate" has the numbers on cornell, smallpt,
- * bunny and materials from 4 to 1024 spp. */
+ * bunny, materials, sky, panel and lights from 4 to 1024 spp. */
 #include <math.h>
 #include <stdbool.h>
 #include <stddef.h>
@@ -225,11 +236,10 @@ static double neighbours_residual(const rows *r, int x, int y, int c)
  * neighbours within 2 pixels, m − D averaged over them where positive
  * (their share of rare bright paths, which D lacks; see the top), unless
  * the denoiser took most of the pixel's own value away (m > 2D: it cut
- * rare bright paths there, perhaps a highlight smaller than a pixel) and
- * the 8 neighbours are brighter than D by more than one standard deviation
- * of their mean (they saw such paths too) but by less than three (more,
- * and the pixel is darker than its surroundings: beside a light or a
- * highlight); then the neighbours' mean. */
+ * rare bright paths there, perhaps a highlight smaller than a pixel or a
+ * light's rim) and the 8 neighbours are brighter than D by more than one
+ * standard deviation of their mean (they saw such paths too, or they are
+ * the light); then the neighbours' mean. */
 static double standin(const rows *r, const float *denoised, int x, int y, int c)
 {
     double variance;
@@ -238,7 +248,7 @@ static double standin(const rows *r, const float *denoised, int x, int y, int c)
         return s;
     double d = denoised[3 * ((size_t)y * r->h->width + x) + c], above = s - d;
     bool cut = terms_at(r, x, y, c)->value > 2.0 * d;
-    bool brighter = above > 0.0 && above * above > variance && above * above < 9.0 * variance;
+    bool brighter = above > 0.0 && above * above > variance;
     if (cut && brighter)
         return s;
     return d + fmax(0.0, neighbours_residual(r, x, y, c));
