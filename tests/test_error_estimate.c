@@ -80,6 +80,35 @@ static void synthetic_free(synthetic *s)
     free(s->standin);
 }
 
+/* One channel of a synthetic pixel: its two halves, its stand-in and its
+ * term of the true relMSE. */
+typedef struct synthetic_channel {
+    double half[2], standin, truth;
+} synthetic_channel;
+
+typedef synthetic_channel (*synthetic_pixel)(int px, int py, uint64_t *state);
+
+/* Fills width×height RGB images channel by channel from `pixel`, drawing
+ * from one random state seeded with `seed`; returns the image's true
+ * relMSE, the mean of the channels' terms. */
+static double synthetic_fill(synthetic *im, int width, int height, uint64_t seed,
+                             synthetic_pixel pixel)
+{
+    uint64_t state = seed;
+    double truth = 0.0;
+    for (int py = 0; py < height; py++)
+        for (int px = 0; px < width; px++)
+            for (int c = 0; c < 3; c++) {
+                size_t i = 3 * ((size_t)py * width + px) + c;
+                synthetic_channel ch = pixel(px, py, &state);
+                im->a[i] = (float)ch.half[0];
+                im->b[i] = (float)ch.half[1];
+                im->standin[i] = (float)ch.standin;
+                truth += ch.truth;
+            }
+    return truth / (3.0 * width * height);
+}
+
 /* Halves a = y + e_a, b = y + e_b with e ~ N(0, s²) independent: the pixel
  * value m = (a+b)/2 has Var(m) = s²/2, so the true relMSE is
  * (s²/2)/(y² + 1e-2). With s ≪ y the estimator's denominator a·b is y² to
@@ -175,27 +204,23 @@ Test(error_estimate, fireflies_do_not_hide_their_noise)
  * earlier rule: 0.906). Bounds:
  * above 1.3, and [0.94, 1.01] (the noise of the mean over 64²×3 channels is
  * 0.3 %). */
+static synthetic_channel checkerboard_pixel(int px, int py, uint64_t *state)
+{
+    enum { B = 8 };
+    double y = ((px / B + py / B) & 1) ? 10.0 : 0.05, s = 0.1 * y;
+    synthetic_channel ch = {.standin = y, .truth = 0.5 * s * s / (y * y + 1e-2)};
+    for (int h = 0; h < 2; h++)
+        ch.half[h] = y + s * normal(state);
+    return ch;
+}
+
 Test(error_estimate, denoised_standin_keeps_the_edges_of_lights)
 {
-    enum { W = 64, H = 64, B = 8 };
-    const size_t n = (size_t)W * H * 3;
-    synthetic im = synthetic_alloc(n);
-    float *a = im.a, *b = im.b, *y = im.standin;
-    uint64_t state = 4242;
-    double truth = 0.0;
-    for (int py = 0; py < H; py++)
-        for (int px = 0; px < W; px++)
-            for (int c = 0; c < 3; c++) {
-                size_t i = 3 * ((size_t)py * W + px) + c;
-                double v = ((px / B + py / B) & 1) ? 10.0 : 0.05, s = 0.1 * v;
-                y[i] = (float)v;
-                a[i] = (float)(v + s * normal(&state));
-                b[i] = (float)(v + s * normal(&state));
-                truth += 0.5 * s * s / (v * v + 1e-2);
-            }
-    truth /= (double)n;
-    double neighbours = rt_estimate_relmse(a, b, NULL, W, H, NULL) / truth;
-    double standin = rt_estimate_relmse(a, b, y, W, H, NULL) / truth;
+    enum { W = 64, H = 64 };
+    synthetic im = synthetic_alloc((size_t)W * H * 3);
+    double truth = synthetic_fill(&im, W, H, 4242, checkerboard_pixel);
+    double neighbours = rt_estimate_relmse(im.a, im.b, NULL, W, H, NULL) / truth;
+    double standin = rt_estimate_relmse(im.a, im.b, im.standin, W, H, NULL) / truth;
     cr_log_info("estimate/true: neighbours alone %.3f, with the true image %.3f", neighbours,
                 standin);
     cr_expect_gt(neighbours, 1.3);
@@ -231,6 +256,40 @@ Test(error_estimate, denoised_standin_gets_back_what_was_cut_from_the_neighbours
     synthetic_free(&im);
 }
 
+/* A channel of the rims test's image: the light's cell is RIM_GRID pixels,
+ * the light at 4..7 in x and y, its rim at 3 and 8. */
+enum { RIM_GRID = 12, RIM_LIGHT = 4, RIM_SAMPLES = 8 };
+#define RIM_RADIANCE 10.0
+#define RIM_FLOOR 0.05
+
+static synthetic_channel rim_pixel(int px, int py, uint64_t *state)
+{
+    int cx = px % RIM_GRID, cy = py % RIM_GRID;
+    bool in_x = cx >= 4 && cx < 4 + RIM_LIGHT, in_y = cy >= 4 && cy < 4 + RIM_LIGHT;
+    bool rim_x = cx == 3 || cx == 4 + RIM_LIGHT, rim_y = cy == 3 || cy == 4 + RIM_LIGHT;
+    double p = in_x && in_y                         ? 1.0
+               : (in_x && rim_y) || (rim_x && in_y) ? 0.5
+               : rim_x && rim_y                     ? 0.25
+                                                    : 0.0;
+    synthetic_channel ch = {.standin = p == 1.0 ? RIM_RADIANCE : RIM_FLOOR};
+    if (p == 0.0) {
+        double y = RIM_FLOOR;
+        for (int h = 0; h < 2; h++)
+            ch.half[h] = y * (1.0 + 0.1 * normal(state));
+        ch.truth = 0.5 * (0.1 * y) * (0.1 * y) / (y * y + 1e-2);
+        return ch;
+    }
+    double y = p * RIM_RADIANCE;
+    for (int h = 0; h < 2; h++) {
+        int hits = 0;
+        for (int k = 0; k < RIM_SAMPLES; k++)
+            hits += uniform01(state) < p;
+        ch.half[h] = RIM_RADIANCE * hits / RIM_SAMPLES;
+    }
+    ch.truth = p * (1.0 - p) * RIM_RADIANCE * RIM_RADIANCE / (2.0 * RIM_SAMPLES) / (y * y + 1e-2);
+    return ch;
+}
+
 /* Lights of radiance L = 10, 4×4 pixels each on a 12-pixel grid over a
  * dark floor (y = 0.05, 10 % noise), each with a rim one pixel wide that
  * it covers in part: a rim sample is L with probability 1/2 (1/4 at the
@@ -249,48 +308,10 @@ Test(error_estimate, denoised_standin_gets_back_what_was_cut_from_the_neighbours
  * is about 4 %. */
 Test(error_estimate, denoised_standin_reads_the_rims_of_lights_it_cut)
 {
-    enum { W = 60, H = 60, GRID = 12, LIGHT = 4, K = 8 };
-    const double L = 10.0, floor_value = 0.05;
-    const size_t n = (size_t)W * H * 3;
-    synthetic im = synthetic_alloc(n);
-    float *a = im.a, *b = im.b, *cut = im.standin;
-    uint64_t state = 2718;
-    double truth = 0.0;
-    for (int py = 0; py < H; py++)
-        for (int px = 0; px < W; px++) {
-            /* Position within the cell: the light at 4..7, its rim at 3 and 8. */
-            int cx = px % GRID, cy = py % GRID;
-            bool in_x = cx >= 4 && cx < 4 + LIGHT, in_y = cy >= 4 && cy < 4 + LIGHT;
-            bool rim_x = cx == 3 || cx == 4 + LIGHT, rim_y = cy == 3 || cy == 4 + LIGHT;
-            double p = in_x && in_y                         ? 1.0
-                       : (in_x && rim_y) || (rim_x && in_y) ? 0.5
-                       : rim_x && rim_y                     ? 0.25
-                                                            : 0.0;
-            for (int c = 0; c < 3; c++) {
-                size_t i = 3 * ((size_t)py * W + px) + c;
-                double y, half[2];
-                if (p == 0.0) {
-                    y = floor_value;
-                    for (int h = 0; h < 2; h++)
-                        half[h] = y * (1.0 + 0.1 * normal(&state));
-                    truth += 0.5 * (0.1 * y) * (0.1 * y) / (y * y + 1e-2);
-                } else {
-                    y = p * L;
-                    for (int h = 0; h < 2; h++) {
-                        int hits = 0;
-                        for (int k = 0; k < K; k++)
-                            hits += uniform01(&state) < p;
-                        half[h] = L * hits / K;
-                    }
-                    truth += p * (1.0 - p) * L * L / (2.0 * K) / (y * y + 1e-2);
-                }
-                a[i] = (float)half[0];
-                b[i] = (float)half[1];
-                cut[i] = (float)(p == 1.0 ? L : floor_value);
-            }
-        }
-    truth /= (double)n;
-    double ratio = rt_estimate_relmse(a, b, cut, W, H, NULL) / truth;
+    enum { W = 60, H = 60 };
+    synthetic im = synthetic_alloc((size_t)W * H * 3);
+    double truth = synthetic_fill(&im, W, H, 2718, rim_pixel);
+    double ratio = rt_estimate_relmse(im.a, im.b, im.standin, W, H, NULL) / truth;
     cr_log_info("estimate/true with the rims cut: %.3f", ratio);
     cr_expect(ratio > 1.0 && ratio < 1.3, "estimate/true %.3f (allowed 1.0..1.3)", ratio);
     synthetic_free(&im);
