@@ -567,28 +567,11 @@ static void report_ratios(FILE *out, const char *name, const curve *cv, const re
 
 /* ------------------------------------------------------------ references */
 
-static void variance_path(const char *ref_path, char *out, size_t size)
-{
-    size_t n = strlen(ref_path);
-    if (n > 4 && strcmp(ref_path + n - 4, ".pfm") == 0)
-        n -= 4;
-    snprintf(out, size, "%.*s.var.pfm", (int)n, ref_path);
-}
-
 static bool reference_load(const char *path, int width, int height, reference *rf)
 {
     memset(rf, 0, sizeof *rf);
-    char var_path[4096];
-    variance_path(path, var_path, sizeof var_path);
-    if (!pfm_read("bench_error", path, &rf->mean) || !pfm_read("bench_error", var_path, &rf->variance))
+    if (!reference_read("bench_error", path, width, height, &rf->mean, &rf->variance))
         return false;
-    if (rf->mean.width != width || rf->mean.height != height ||
-        rf->variance.width != width || rf->variance.height != height) {
-        fprintf(stderr,
-                "bench_error: %s is %d×%d, the benchmark renders %d×%d: run make bench-refs\n",
-                path, rf->mean.width, rf->mean.height, width, height);
-        return false;
-    }
     size_t n = 3 * (size_t)width * height;
     for (size_t i = 0; i < n; i++) {
         double y = rf->mean.rgb[i], v = rf->variance.rgb[i];

@@ -82,23 +82,6 @@ static double box3(const float *m, int w, int h, int x, int y, int c)
     return sum / count;
 }
 
-/* The mean of the (2r+1)² − 1 neighbours inside the image, without the
- * pixel itself: independent of the pixel's own samples. */
-static double neighbours_mean(const float *m, int w, int h, int x, int y, int c, int r)
-{
-    double sum = 0.0;
-    int count = 0;
-    for (int dy = -r; dy <= r; dy++)
-        for (int dx = -r; dx <= r; dx++) {
-            int xx = x + dx, yy = y + dy;
-            if ((dx == 0 && dy == 0) || xx < 0 || yy < 0 || xx >= w || yy >= h)
-                continue;
-            sum += m[3 * ((size_t)yy * w + xx) + c];
-            count++;
-        }
-    return sum / count;
-}
-
 /* The true relMSE of m and the stand-in estimates from a and b. */
 static void measure(const image *ref, const image *var, const float *a, const float *b,
                     const float *m, point *pt)
@@ -508,19 +491,9 @@ int main(int argc, char **argv)
               stderr);
         return 2;
     }
-    image ref = {0}, var = {0};
-    char var_path[4096];
-    size_t len = strlen(o.ref);
-    snprintf(var_path, sizeof var_path, "%.*s.var.pfm",
-             (int)(len > 4 && strcmp(o.ref + len - 4, ".pfm") == 0 ? len - 4 : len), o.ref);
-    if (!pfm_read("bench_estimate", o.ref, &ref) || !pfm_read("bench_estimate", var_path, &var))
+    image ref, var;
+    if (!reference_read("bench_estimate", o.ref, o.width, o.height, &ref, &var))
         return 1;
-    if (ref.width != o.width || ref.height != o.height || var.width != o.width ||
-        var.height != o.height) {
-        fprintf(stderr, "bench_estimate: %s is %d×%d, not %d×%d\n", o.ref, ref.width, ref.height,
-                o.width, o.height);
-        return 1;
-    }
     rt_scene scene;
     rt_error err;
     if (rt_scene_load_file(&scene, o.scene, &err) != RT_OK) {

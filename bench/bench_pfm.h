@@ -1,5 +1,6 @@
-/* bench_pfm.h — the colour PFM reader the error benchmarks share
- * (bench_error.c, bench_estimate.c). Each bench source is its own binary, so
+/* bench_pfm.h — the colour PFM reader, the reference loader and the
+ * neighbours' mean that the error benchmarks share (bench_error.c,
+ * bench_estimate.c, bench_split.c). Each bench source is its own binary, so
  * the shared lines are static inline functions of a header. */
 #ifndef BENCH_PFM_H
 #define BENCH_PFM_H
@@ -58,6 +59,58 @@ static inline bool pfm_read(const char *prog, const char *path, image *out)
     out->width = w;
     out->height = h;
     return true;
+}
+
+/* REF.var.pfm beside REF.pfm (or beside REF, without the extension). */
+static inline void variance_path(const char *ref_path, char *out, size_t size)
+{
+    size_t n = strlen(ref_path);
+    if (n > 4 && strcmp(ref_path + n - 4, ".pfm") == 0)
+        n -= 4;
+    snprintf(out, size, "%.*s.var.pfm", (int)n, ref_path);
+}
+
+/* A reference (bench_error --make-ref): REF.pfm, its mean, and REF.var.pfm,
+ * its per-pixel variance, both width×height; false with a message naming
+ * PROG otherwise (the images are freed then). */
+static inline bool reference_read(const char *prog, const char *path, int width, int height,
+                                  image *mean, image *variance)
+{
+    *mean = *variance = (image){0};
+    char var_path[4096];
+    variance_path(path, var_path, sizeof var_path);
+    if (!pfm_read(prog, path, mean) || !pfm_read(prog, var_path, variance)) {
+        free(mean->rgb);
+        mean->rgb = NULL;
+        return false;
+    }
+    if (mean->width == width && mean->height == height && variance->width == width &&
+        variance->height == height)
+        return true;
+    fprintf(stderr, "%s: %s is %d×%d, the benchmark renders %d×%d: run make bench-refs\n", prog,
+            path, mean->width, mean->height, width, height);
+    free(mean->rgb);
+    free(variance->rgb);
+    mean->rgb = variance->rgb = NULL;
+    return false;
+}
+
+/* The mean of channel c of m (RGB, w×h) over the (2r+1)² − 1 neighbours of
+ * (x, y) inside the image, without the pixel itself: independent of the
+ * pixel's own samples. */
+static inline double neighbours_mean(const float *m, int w, int h, int x, int y, int c, int r)
+{
+    double sum = 0.0;
+    int count = 0;
+    for (int dy = -r; dy <= r; dy++)
+        for (int dx = -r; dx <= r; dx++) {
+            int qx = x + dx, qy = y + dy;
+            if ((dx == 0 && dy == 0) || qx < 0 || qy < 0 || qx >= w || qy >= h)
+                continue;
+            sum += m[3 * ((size_t)qy * (size_t)w + (size_t)qx) + (size_t)c];
+            count++;
+        }
+    return sum / count;
 }
 
 #endif

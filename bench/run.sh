@@ -16,7 +16,12 @@
 #              ESTIMATE_REF_SPP; rendered here when missing or stale),
 #              materials at 660×560, and sky, panel and lights against the
 #              error part's references, in bench/out/estimate/.
-# BENCH_ONLY=speed,callgrind,error,denoise,estimate picks parts; REPS, POV_REPS set repetitions.
+#   split      (only when named) the denoised image's error measured on an
+#              independent render (bench_split) on the estimate part's scenes
+#              up to SPLIT_MAX_SPP (1024; materials 660×560 to 256), in
+#              bench/out/split/.
+# BENCH_ONLY=speed,callgrind,error,denoise,estimate[,split] picks parts; REPS, POV_REPS set
+# repetitions.
 # Everything printed is also in bench/out/bench.log.
 set -euo pipefail
 BUILD=${1:-build}
@@ -177,30 +182,31 @@ if part denoise; then
     done
 fi
 
-# ---------------------------------------------------------------- estimate
+# ---------------------------------------------------------------- estimate, split
+# name, reference, scene, size, reference spp (ESTIMATE_REF_SPP overrides
+# it): the reduced sizes of bench/README.md "Error estimate", whose
+# NAME_small references its "Denoising" runs use too; materials is
+# firefly-bound, so its reference has twice the samples; and materials at
+# its own 660×560, where its highlights cover pixels (its reference takes
+# about 24 CPU minutes: at 1024 spp its own noise, under-read by its halves'
+# estimate, made the truth up to 1.2× too high, bench/README.md "Error
+# estimate"); the materials issue's other scenes at the error part's sizes,
+# sharing its references, except lights: its 4096-spp reference's own
+# relMSE (9.4e-4) is 31 and 71 % of the truth at 512 and 1024 spp; the
+# 32768-spp one's (1.2e-4, about 11 CPU minutes) is 4 and 9 %.
+ESTIMATE_SCENES=("cornell cornell_small scenes/cornell.json 128x128 4096"
+                 "smallpt smallpt_small scenes/smallpt.json 128x96 4096"
+                 "bunny bunny_small scenes/bunny.json 96x96 4096"
+                 "materials materials_small scenes/materials.json 96x72 8192"
+                 "materials_660x560 materials_660x560 scenes/materials.json 660x560 4096"
+                 "sky sky scenes/sky.json 128x96 4096"
+                 "panel panel scenes/panel.json 128x96 4096"
+                 "lights lights_32768 scenes/lights.json 160x120 32768")
+
 if part estimate; then
     ESTIMATE_MAX_SPP=${ESTIMATE_MAX_SPP:-256}
     mkdir -p "$OUT/estimate" bench/refs
-    # name, reference, scene, size, reference spp (ESTIMATE_REF_SPP
-    # overrides it): the reduced sizes of bench/README.md "Error estimate",
-    # whose NAME_small references its "Denoising" runs use too; materials is
-    # firefly-bound, so its reference has twice the samples; and materials
-    # at its own 660×560, where its highlights cover pixels (its reference
-    # takes about 24 CPU minutes: at 1024 spp its own noise, under-read by
-    # its halves' estimate, made the truth up to 1.2× too high, bench/README.md
-    # "Error estimate"); the materials issue's other scenes at the error
-    # part's sizes, sharing its references, except lights: its 4096-spp
-    # reference's own relMSE (9.4e-4) is 31 and 71 % of the truth at 512
-    # and 1024 spp; the 32768-spp one's (1.2e-4, about 11 CPU minutes) is
-    # 4 and 9 %.
-    for spec in "cornell cornell_small scenes/cornell.json 128x128 4096" \
-                "smallpt smallpt_small scenes/smallpt.json 128x96 4096" \
-                "bunny bunny_small scenes/bunny.json 96x96 4096" \
-                "materials materials_small scenes/materials.json 96x72 8192" \
-                "materials_660x560 materials_660x560 scenes/materials.json 660x560 4096" \
-                "sky sky scenes/sky.json 128x96 4096" \
-                "panel panel scenes/panel.json 128x96 4096" \
-                "lights lights_32768 scenes/lights.json 160x120 32768"; do
+    for spec in "${ESTIMATE_SCENES[@]}"; do
         read -r name ref_name scene size ref_spp <<< "$spec"
         ref_spp=${ESTIMATE_REF_SPP:-$ref_spp}
         ref=bench/refs/$ref_name
@@ -215,6 +221,23 @@ if part estimate; then
                  END { print "target ±30 %: " (bad ? "missed at" bad : "met at every count") }' \
             "$OUT/estimate/estimate_$name.csv"
         echo "plot: $OUT/estimate/estimate_$name.png, data: $OUT/estimate/estimate_$name.{csv,txt}"
+    done
+fi
+
+# The denoised image's error measured on an independent render (bench_split;
+# not in the default parts: about 12 minutes).
+if part split; then
+    SPLIT_MAX_SPP=${SPLIT_MAX_SPP:-1024}
+    mkdir -p "$OUT/split" bench/refs
+    for spec in "${ESTIMATE_SCENES[@]}"; do
+        read -r name ref_name scene size ref_spp <<< "$spec"
+        ensure_ref "$ref_name" "$scene" "$size" "${ESTIMATE_REF_SPP:-$ref_spp}"
+        max=$SPLIT_MAX_SPP
+        [[ $name == materials_660x560 && $max -gt 256 ]] && max=256
+        echo
+        echo "== split: $name at $size up to $max spp"
+        "$BUILD/bench/bench_split" "$scene" --ref "bench/refs/$ref_name.pfm" --size "$size" \
+            --max-spp "$max" | tee "$OUT/split/split_$name.txt"
     done
 fi
 
