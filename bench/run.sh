@@ -225,7 +225,7 @@ if part estimate; then
 fi
 
 # The denoised image's error measured on an independent render (bench_split;
-# not in the default parts: about 12 minutes).
+# not in the default parts: about 8 minutes on 2 cores).
 if part split; then
     SPLIT_MAX_SPP=${SPLIT_MAX_SPP:-1024}
     mkdir -p "$OUT/split" bench/refs
